@@ -70,6 +70,11 @@ $(BUILD)/m3/size_probe.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/size_pr
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/size_probe.cpp $(M3_SRC) $(subst -u _printf_float,,$(ARM_LD)) -Wl,-Map=$(BUILD)/m3/size_probe.map -o $@
 
+# Profiling driver for tools/m3_profile.py (QEMU execution trace, per-function counts).
+$(BUILD)/m3/profile.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/profile.cpp targets/m3/mps2_an385.ld
+	@mkdir -p $(dir $@)
+	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/profile.cpp $(M3_SRC) $(ARM_LD) -o $@
+
 # A test binary that must fail: proves QEMU propagates a non-zero exit status.
 $(BUILD)/m3/core_tests_fail.elf: $(CORE_SRC) $(TEST_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/mps2_an385.ld
 	@mkdir -p $(dir $@)

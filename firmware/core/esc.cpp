@@ -10,7 +10,7 @@ void EscMap::init(const EscSettings& settings) {
 }
 
 Real EscMap::motorVoltage(Real omega) const {
-    if (!(omega > 0.0f)) {
+    if (!greaterThan(omega, 0.0f)) {
         return 0.0f;
     }
     if (_settings.model == MotorModel::Tf2) {
@@ -28,7 +28,7 @@ Real EscMap::duty(Real omega, Real invV) const {
 void EscMap::pulsesUs(const Real omega[4], Real vBatt, bool armed, Real out[4]) const {
     const EscSettings& s = _settings;
     // no usable voltage estimate: duty 0 (idle), never blind full throttle
-    const Real invV = vBatt > 0.0f ? 1.0f / vBatt : 0.0f;
+    const Real invV = greaterThan(vBatt, 0.0f) ? 1.0f / vBatt : 0.0f;
     const Real span = s.pwmMaxUs - s.pwmMinUs;
     for (int i = 0; i < 4; ++i) {
         if (!armed) {
@@ -36,7 +36,7 @@ void EscMap::pulsesUs(const Real omega[4], Real vBatt, bool armed, Real out[4]) 
             continue;
         }
         const Real pwm = s.pwmMinUs + duty(omega[i], invV) * span;
-        out[i] = pwm > s.pwmIdleUs ? pwm : s.pwmIdleUs;
+        out[i] = greaterThan(pwm, s.pwmIdleUs) ? pwm : s.pwmIdleUs;
     }
 }
 

@@ -1,5 +1,7 @@
 #include "madgwick.hpp"
 
+#include "fastmath.hpp"
+
 namespace quadlab {
 
 namespace {
@@ -7,10 +9,10 @@ namespace {
 // Returns false (and leaves v alone) for a zero or non-finite vector.
 bool normalise(Vec3& v) {
     const Real n2 = dot(v, v);
-    if (!(n2 > 0.0f) || !isFinite(n2)) {
+    if (!greaterThan(n2, 0.0f) || !isFinite(n2)) {
         return false;
     }
-    const Real inv = 1.0f / sqrtf(n2);
+    const Real inv = fastInvSqrt(n2);
     v = inv * v;
     return true;
 }
@@ -18,10 +20,10 @@ bool normalise(Vec3& v) {
 // Normalise a gradient quaternion; false if it is zero (no correction this step).
 bool normaliseGrad(Quat& g) {
     const Real n2 = g.w * g.w + g.x * g.x + g.y * g.y + g.z * g.z;
-    if (!(n2 > 0.0f) || !isFinite(n2)) {
+    if (!greaterThan(n2, 0.0f) || !isFinite(n2)) {
         return false;
     }
-    const Real inv = 1.0f / sqrtf(n2);
+    const Real inv = fastInvSqrt(n2);
     g = {g.w * inv, g.x * inv, g.y * inv, g.z * inv};
     return true;
 }
@@ -39,7 +41,7 @@ void Madgwick::updateImu(Vec3 gyro, Vec3 accel, Real dt) { update(gyro, accel, {
 void Madgwick::updateMarg(Vec3 gyro, Vec3 accel, Vec3 mag, Real dt) { update(gyro, accel, mag, true, dt); }
 
 void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
-    if (!(dt > 0.0f) || !isFinite(dt)) {
+    if (!greaterThan(dt, 0.0f) || !isFinite(dt)) {
         return;
     }
     if (!isFinite(gyro)) {
@@ -79,7 +81,7 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
             const Real hx = m.x * u1 + m.y * u2 + m.z * u3;
             const Real hy = m.x * (q2q3 + q1q4) + m.y * (0.5f - q2q2 - q4q4) + m.z * (q3q4 - q1q2);
             const Real hz = m.x * t1 + m.y * t2 + m.z * t3;
-            const Real bX = sqrtf(hx * hx + hy * hy);  // bx / 2
+            const Real bX = fastSqrt(hx * hx + hy * hy);  // bx / 2
             const Real bZ = hz;                        // bz / 2
             const Real bx = bX + bX, bz = bZ + bZ;     // the report's b_x, b_z
             const Real bx2 = bx + bx, bz2 = bz + bz;   // 2 b_x, 2 b_z
@@ -100,7 +102,7 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
             g = {0.0f, 0.0f, 0.0f, 0.0f};
         }
     }
-    if (haveStep && _settings.zeta > 0.0f) {
+    if (haveStep && greaterThan(_settings.zeta, 0.0f)) {
         // eq. 47: omega_eps = 2 q* (x) qdot_eps (vector part); eq. 48: b += zeta omega_eps dt
         const Real ex = q1 * g.x - q2 * g.w - q3 * g.z + q4 * g.y;
         const Real ey = q1 * g.y + q2 * g.z - q3 * g.w - q4 * g.x;
@@ -120,8 +122,8 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
     const Real p3 = q3 + (q1 * wy - q2 * wz + q4 * wx) - bdt * g.y;
     const Real p4 = q4 + (q1 * wz + q2 * wy - q3 * wx) - bdt * g.z;
     const Real n2 = p1 * p1 + p2 * p2 + p3 * p3 + p4 * p4;
-    if (n2 > 0.0f && isFinite(n2)) {
-        const Real r = 1.0f / sqrtf(n2);  // renormalise (ERRATA 3.24)
+    if (greaterThan(n2, 0.0f) && isFinite(n2)) {
+        const Real r = fastInvSqrt(n2);  // renormalise (ERRATA 3.24)
         // back to body -> NED: q_nb = [-x, w, -z, y] of q_wb
         _state.q = {-p2 * r, p1 * r, -p4 * r, p3 * r};
     }

@@ -1,5 +1,7 @@
 #include "mixer.hpp"
 
+#include "fastmath.hpp"
+
 namespace quadlab {
 
 MixerSettings mixerSettingsX(Real armLength, Real thrustCoeff, Real torqueCoeff, Real omegaMax) {
@@ -103,22 +105,22 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     bool fits = true;
     for (int i = 0; i < kMotors; ++i) {
         const Real u = uT[i] + uRp[i] + uY[i];
-        fits = fits && u >= 0.0f && u <= uMax;
+        fits = fits && greaterEqual(u, 0.0f) && lessEqual(u, uMax);
     }
     if (fits) {
         for (int i = 0; i < kMotors; ++i) {
-            o.omega[i] = sqrtf(uT[i] + uRp[i] + uY[i]);
+            o.omega[i] = fastSqrt(uT[i] + uRp[i] + uY[i]);  // correctly rounded, as sqrtf
         }
         return o;
     }
     // step 2: roll/pitch first
     Real lo = uRp[0], hi = uRp[0];
     for (int i = 1; i < kMotors; ++i) {
-        lo = uRp[i] < lo ? uRp[i] : lo;
-        hi = uRp[i] > hi ? uRp[i] : hi;
+        lo = lessThan(uRp[i], lo) ? uRp[i] : lo;
+        hi = greaterThan(uRp[i], hi) ? uRp[i] : hi;
     }
     const Real span = hi - lo;
-    if (span > uMax) {
+    if (greaterThan(span, uMax)) {
         const Real k = uMax / span;
         for (int i = 0; i < kMotors; ++i) {
             uRp[i] *= k;
@@ -131,16 +133,16 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     hi = lo;
     for (int i = 0; i < kMotors; ++i) {
         base[i] = uT[i] + uRp[i];
-        lo = base[i] < lo ? base[i] : lo;
-        hi = base[i] > hi ? base[i] : hi;
+        lo = lessThan(base[i], lo) ? base[i] : lo;
+        hi = greaterThan(base[i], hi) ? base[i] : hi;
     }
     Real shift = 0.0f;
-    if (lo < 0.0f) {
+    if (lessThan(lo, 0.0f)) {
         shift = -lo;
-    } else if (hi > uMax) {
+    } else if (greaterThan(hi, uMax)) {
         shift = uMax - hi;
     }
-    if (shift != 0.0f) {
+    if (!isZero(shift)) {
         o.sat.thrust = true;
         for (int i = 0; i < kMotors; ++i) {
             base[i] += shift;
@@ -150,19 +152,19 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     Real k = 1.0f;
     for (int i = 0; i < kMotors; ++i) {
         Real ki = 1.0f;
-        if (uY[i] > 0.0f) {
+        if (greaterThan(uY[i], 0.0f)) {
             ki = (uMax - base[i]) / uY[i];
-        } else if (uY[i] < 0.0f) {
+        } else if (lessThan(uY[i], 0.0f)) {
             ki = base[i] / -uY[i];
         }
-        k = ki < k ? ki : k;
+        k = lessThan(ki, k) ? ki : k;
     }
     k = clampf(k, 0.0f, 1.0f);
-    o.sat.yaw = k < 1.0f;
+    o.sat.yaw = lessThan(k, 1.0f);
     // step 5
     for (int i = 0; i < kMotors; ++i) {
         const Real u = clampf(base[i] + k * uY[i], 0.0f, uMax);
-        o.omega[i] = sqrtf(u);
+        o.omega[i] = fastSqrt(u);
     }
     return o;
 }

@@ -1,13 +1,15 @@
 #include "quat.hpp"
 
+#include "fastmath.hpp"
+
 namespace quadlab {
 
 Quat quatNormalize(const Quat& q) {
     const Real n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
-    if (!(n2 > 0.0f) || !isFinite(n2)) {
+    if (!greaterThan(n2, 0.0f) || !isFinite(n2)) {
         return kQuatIdentity;
     }
-    const Real inv = 1.0f / sqrtf(n2);
+    const Real inv = fastInvSqrt(n2);
     return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
 
@@ -61,9 +63,10 @@ Quat quatFromEuler(Real roll, Real pitch, Real yaw) {
 
 Vec3 quatToEuler(const Quat& q) {
     const Real w = q.w, x = q.x, y = q.y, z = q.z;
-    const Real roll = atan2f(2.0f * (w * x + y * z), 1.0f - 2.0f * (x * x + y * y));
-    const Real pitch = asinf(clampf(2.0f * (w * y - x * z), -1.0f, 1.0f));
-    const Real yaw = atan2f(2.0f * (w * z + x * y), 1.0f - 2.0f * (y * y + z * z));
+    // fixed-point atan2 / asin (core/fastmath.hpp): within 1.5 ulp of the exact angles
+    const Real roll = fastAtan2(2.0f * (w * x + y * z), 1.0f - 2.0f * (x * x + y * y));
+    const Real pitch = fastAsin(clampf(2.0f * (w * y - x * z), -1.0f, 1.0f));
+    const Real yaw = fastAtan2(2.0f * (w * z + x * y), 1.0f - 2.0f * (y * y + z * z));
     return {roll, pitch, yaw};
 }
 

@@ -37,30 +37,53 @@ inline Vec3 cross(Vec3 a, Vec3 b) {
 }
 inline Real norm(Vec3 a) { return sqrtf(dot(a, a)); }
 
-inline Real clampf(Real v, Real lo, Real hi) { return v < lo ? lo : (v > hi ? hi : v); }
-inline Real signf(Real v) { return v > 0.0f ? 1.0f : (v < 0.0f ? -1.0f : 0.0f); }
-/// False for NaN and +-inf.  Reads the exponent bits through unsigned char (allowed
-/// aliasing; GCC makes it one 32-bit load): on the soft-float M3 this is ~5 instructions
-/// instead of a float subtract and compare (~80).
-inline bool isFinite(Real v) {
-    static_assert(sizeof(Real) == 4, "float32");
-    const unsigned char* b = reinterpret_cast<const unsigned char*>(&v);
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
-    const uint32_t hi = (static_cast<uint32_t>(b[0]) << 8) | b[1];
-#else
-    const uint32_t hi = (static_cast<uint32_t>(b[3]) << 8) | b[2];
-#endif
-    return ((hi >> 7) & 0xFFu) != 0xFFu;
+/// The IEEE-754 binary32 bit pattern of v, and back.  (__builtin_memcpy, which GCC and
+/// Clang fold into a register move, keeps <cstring> out of the core.)
+inline uint32_t floatBits(Real v) {
+    static_assert(sizeof(Real) == sizeof(uint32_t), "float32");
+    uint32_t u;
+    __builtin_memcpy(&u, &v, sizeof u);
+    return u;
 }
+inline Real floatFromBits(uint32_t u) {
+    Real v;
+    __builtin_memcpy(&v, &u, sizeof v);
+    return v;
+}
+
+/// False for NaN and +-inf: the exponent bits, ~3 instructions instead of a soft-float
+/// subtract and compare (~100 on the M3).
+inline bool isFinite(Real v) { return (floatBits(v) & 0x7F800000u) != 0x7F800000u; }
 inline bool isFinite(Vec3 v) { return isFinite(v.x) && isFinite(v.y) && isFinite(v.z); }
+inline bool isNan(Real v) { return (floatBits(v) & 0x7FFFFFFFu) > 0x7F800000u; }
+/// v == 0.0f (either sign), on the bits.
+inline bool isZero(Real v) { return (floatBits(v) << 1) == 0u; }
+
+/// Float comparisons done on the bit patterns, with exactly IEEE-754's results (anything
+/// compared with NaN is false, -0 == +0).  On the soft-float M3 a `<` between floats is a
+/// call into libgcc's __aeabi_fcmp* chain (~60 instructions); these are ~10 inline.
+/// orderKey maps every non-NaN float to an int32 ordered the same way (sign-magnitude to
+/// two's complement; +0 and -0 both map to 0).
+inline int32_t orderKey(Real v) {
+    const int32_t i = static_cast<int32_t>(floatBits(v));
+    return i >= 0 ? i : INT32_MIN - i;
+}
+inline bool lessThan(Real a, Real b) { return !isNan(a) && !isNan(b) && orderKey(a) < orderKey(b); }
+inline bool lessEqual(Real a, Real b) { return !isNan(a) && !isNan(b) && orderKey(a) <= orderKey(b); }
+inline bool greaterThan(Real a, Real b) { return lessThan(b, a); }
+inline bool greaterEqual(Real a, Real b) { return lessEqual(b, a); }
+
+/// v < lo ? lo : (v > hi ? hi : v), NaN passed through, as the float expression would.
+inline Real clampf(Real v, Real lo, Real hi) { return lessThan(v, lo) ? lo : (greaterThan(v, hi) ? hi : v); }
+inline Real signf(Real v) { return greaterThan(v, 0.0f) ? 1.0f : (lessThan(v, 0.0f) ? -1.0f : 0.0f); }
 
 /// Wrap an angle (rad) into (-pi, pi] (docs/algorithms.md, PID yaw error).
 /// The common case (|a| <= 3 pi, one turn off) costs two compares and at most one
 /// subtraction, the same arithmetic as the general formula there.
 inline Real wrapPi(Real a) {
-    if (a <= kPi && a > -kPi) return a;
-    if (a > kPi && a <= 3.0f * kPi) return a - kTwoPi;
-    if (a <= -kPi && a > -3.0f * kPi) return a + kTwoPi;
+    if (lessEqual(a, kPi) && greaterThan(a, -kPi)) return a;
+    if (greaterThan(a, kPi) && lessEqual(a, 3.0f * kPi)) return a - kTwoPi;
+    if (lessEqual(a, -kPi) && greaterThan(a, -3.0f * kPi)) return a + kTwoPi;
     return a - kTwoPi * ceilf((a - kPi) / kTwoPi);
 }
 

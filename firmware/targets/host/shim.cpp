@@ -2,6 +2,7 @@
 // plain float arrays in and out.  Host target only; no Arduino, no I/O.
 #include "../../core/attitude_control.hpp"
 #include "../../core/esc.hpp"
+#include "../../core/fastmath.hpp"
 #include "../../core/flight_core.hpp"
 #include "../../core/madgwick.hpp"
 #include "../../core/mixer.hpp"
@@ -363,6 +364,23 @@ void ql_madgwick_step(const float* in7, const float* sample9, int useMag, float 
     out7[4] = f.state().gyroBias.x;
     out7[5] = f.state().gyroBias.y;
     out7[6] = f.state().gyroBias.z;
+}
+
+}  // extern "C"
+
+extern "C" {
+
+// core/fastmath over arrays (tests/test_firmware_fastmath.py measures the errors):
+// fn 0 fastSqrt(a), 1 fastInvSqrt(a), 2 fastAtan2(a, b), 3 fastAsin(a).
+void ql_fastmath_run(int fn, int n, const float* a, const float* b, float* out) {
+    for (int i = 0; i < n; ++i) {
+        switch (fn) {
+            case 0: out[i] = fastSqrt(a[i]); break;
+            case 1: out[i] = fastInvSqrt(a[i]); break;
+            case 2: out[i] = fastAtan2(a[i], b[i]); break;
+            default: out[i] = fastAsin(a[i]); break;
+        }
+    }
 }
 
 }  // extern "C"

@@ -1,0 +1,170 @@
+#include "fastmath.hpp"
+
+namespace quadlab {
+
+namespace {
+
+constexpr uint32_t kMantMask = 0x007FFFFFu;
+constexpr uint32_t kImplicit = 0x00800000u;
+
+// True unless u is the bit pattern of a positive normal float (zero, subnormal, negative,
+// inf and NaN all wrap to >= 0x7F000000 under the unsigned subtraction).
+inline bool notPositiveNormal(uint32_t u) { return u - 0x00800000u >= 0x7F000000u; }
+
+// Seeds for 1/sqrt(v), v in [i/4, (i+1)/4), i = 4..15, Q31: the constant
+// 2 / (sqrt(i/4) + sqrt((i+1)/4)), which minimises the worst relative error on its
+// interval (5.6 % on [1, 1.25), less above), rounded down.
+constexpr uint32_t kRsqrtSeed[12] = {2027808485u, 1833279004u, 1685874034u, 1569173291u,
+                                     1473799776u, 1393954486u, 1325831752u, 1266816278u,
+                                     1215043330u, 1169142593u, 1128081401u, 1091064748u};
+
+struct RsqrtParts {
+    uint32_t a;  ///< mantissa v = a / 2^30 in [1, 4)
+    uint32_t r;  ///< 2^31 / sqrt(v), from below
+    int32_t h;   ///< x = v 4^h
+};
+
+// A positive normal x (bit pattern u) as v 4^h, and 1/sqrt(v) by three Newton steps
+// r <- r (3 - v r^2) / 2 from the seed: relative error 5.6 % -> 4.7e-3 -> 3.3e-5 -> 1.6e-9,
+// plus ~2e-9 of fixed-point truncation (every step truncates, so r stays below
+// 1/sqrt(v) <= 1 and 2^31 r fits 32 bits).
+inline RsqrtParts rsqrtParts(uint32_t u) {
+    const int32_t e = static_cast<int32_t>(u >> 23) - 127;
+    const uint32_t odd = static_cast<uint32_t>(e) & 1u;
+    RsqrtParts o;
+    o.h = (e - static_cast<int32_t>(odd)) / 2;
+    o.a = ((u & kMantMask) | kImplicit) << (7u + odd);
+    uint32_t r = kRsqrtSeed[(o.a >> 28) - 4u];
+    for (int k = 0; k < 3; ++k) {
+        const uint32_t r2 = static_cast<uint32_t>((static_cast<uint64_t>(r) * r) >> 31);     // r^2, Q31
+        const uint32_t vr2 = static_cast<uint32_t>((static_cast<uint64_t>(o.a) * r2) >> 31);  // v r^2, Q30
+        r = static_cast<uint32_t>((static_cast<uint64_t>(r) * (0xC0000000u - vr2)) >> 31);   // (3 - v r^2) r / 2
+    }
+    o.r = r;
+    return o;
+}
+
+// atan(t) ~ t P(t^2) on [0, 1], P's coefficients in Q30 (t, t^3, ..., t^19).  Fitted for
+// this file by iteratively reweighted least squares towards the minimax polynomial of the
+// absolute error: 9e-10 rad with exact arithmetic, 5e-9 rad with the Q30 evaluation below.
+constexpr int32_t kAtanPoly[10] = {1073741803, -357912299, 214710105, -152978387, 116801732,
+                                   -88194567,  59085928,   -30591693, 10272829,   -1620597};
+constexpr uint32_t kPiQ29 = 1686629713u;     // pi 2^29, rounded
+constexpr uint32_t kHalfPiQ29 = 843314857u;  // pi/2 2^29, rounded
+
+// v 2^-k as a float, rounded to nearest (ties up), v > 0; the result must be normal.
+inline Real floatFromFixed(uint32_t v, int32_t k) {
+    const int32_t lz = __builtin_clz(v);
+    const uint32_t n = v << lz;  // leading one at bit 31
+    const uint32_t mant = (n >> 8) + ((n >> 7) & 1u);  // 24 significant bits, [2^23, 2^24]
+    // value (n / 2^31) 2^(31 - k - lz): biased exponent 158 - k - lz; adding mant (with its
+    // leading one, or a rounding carry to 2^24) to (exponent - 1) << 23 assembles the float
+    return floatFromBits((static_cast<uint32_t>(157 - k - lz) << 23) + mant);
+}
+
+}  // namespace
+
+Real fastSqrt(Real x) {
+    const uint32_t u = floatBits(x);
+    if ((u << 1) == 0u) {
+        return x;  // +-0
+    }
+    if (notPositiveNormal(u)) {
+        return sqrtf(x);
+    }
+    const RsqrtParts p = rsqrtParts(u);
+    // sqrt(v) 2^23 = v (1/sqrt v) 2^23, then made exact: s = floor(sqrt(n)) for n = v 2^46
+    // (an integer), rounded up when n - s^2 > s (n >= (s + 1/2)^2; a tie cannot happen)
+    uint32_t s = static_cast<uint32_t>((static_cast<uint64_t>(p.a) * p.r) >> 38);
+    const int64_t n = static_cast<int64_t>(static_cast<uint64_t>(p.a) << 16);
+    int64_t rem = n - static_cast<int64_t>(static_cast<uint64_t>(s) * s);
+    while (rem < 0) {
+        --s;
+        rem += 2 * static_cast<int64_t>(s) + 1;
+    }
+    while (rem > 2 * static_cast<int64_t>(s)) {
+        rem -= 2 * static_cast<int64_t>(s) + 1;
+        ++s;
+    }
+    if (rem > static_cast<int64_t>(s)) {
+        ++s;
+    }
+    // sqrt(x) = (s / 2^23) 2^h, s in [2^23, 2^24] (2^24: the carry bumps the exponent)
+    return floatFromBits((static_cast<uint32_t>(p.h + 126) << 23) + s);
+}
+
+Real fastInvSqrt(Real x) {
+    const uint32_t u = floatBits(x);
+    if (notPositiveNormal(u)) {
+        return 1.0f / sqrtf(x);
+    }
+    const RsqrtParts p = rsqrtParts(u);
+    // 1/sqrt(x) = (r / 2^31) 2^-h with r / 2^31 in (1/2, 1): round r to 24 bits
+    const uint32_t mant = (p.r + 64u) >> 7;  // [2^23, 2^24]
+    return floatFromBits((static_cast<uint32_t>(125 - p.h) << 23) + mant);
+}
+
+Real fastAtan2(Real y, Real x) {
+    const uint32_t uy = floatBits(y), ux = floatBits(x);
+    const uint32_t ay = uy & 0x7FFFFFFFu, ax = ux & 0x7FFFFFFFu;
+    if ((ay >> 23) - 1u >= 254u || (ax >> 23) - 1u >= 254u) {
+        return atan2f(y, x);  // a zero, subnormal, infinite or NaN argument
+    }
+    // the octant: t = min / max of |y|, |x| in (0, 1]
+    const bool swap = ay > ax;  // |y| > |x|: atan2 = pi/2 - atan(|x| / |y|)
+    const uint32_t num = swap ? ax : ay, den = swap ? ay : ax;
+    const uint32_t mNum = (num & kMantMask) | kImplicit, mDen = (den & kMantMask) | kImplicit;
+    const uint32_t sh = (den >> 23) - (num >> 23);  // t = (mNum / mDen) 2^-sh
+    if (sh > 60u) {
+        return atan2f(y, x);  // t < 2^-60: leave the tiny angles to libm
+    }
+    // q = floor(mNum / mDen 2^30), Q30 in (2^29, 2^31): long division on the hardware
+    // divider, 8 bits at a time (the remainder stays below mDen < 2^24, so rem << 8 fits)
+    uint32_t q = mNum / mDen;  // 0 or 1
+    uint32_t rem = mNum - q * mDen;
+    for (int k = 0; k < 3; ++k) {
+        rem <<= 8;
+        const uint32_t d = rem / mDen;
+        rem -= d * mDen;
+        q = (q << 8) | d;
+    }
+    q = (q << 6) | ((rem << 6) / mDen);
+    // atan(t) = t P(t^2), Horner in Q30 with rounding
+    const uint32_t t = sh < 31u ? q >> sh : 0u;  // Q30, <= 2^30
+    const int32_t z = static_cast<int32_t>((static_cast<uint64_t>(t) * t + (1u << 29)) >> 30);
+    int32_t p = kAtanPoly[9];
+    for (int k = 8; k >= 0; --k) {
+        const int64_t acc = static_cast<int64_t>(kAtanPoly[k]) * (int64_t{1} << 30) + (int64_t{1} << 29);
+        p = static_cast<int32_t>((acc + static_cast<int64_t>(p) * z) >> 30);
+    }
+    // atan(t) 2^(30 + sh) = q P: kept with its own exponent, so that a small angle keeps its
+    // relative precision (P is in [pi/4, 1], positive)
+    const uint32_t a = static_cast<uint32_t>((static_cast<uint64_t>(q) * static_cast<uint32_t>(p) + (1u << 29)) >> 30);
+    const bool xNeg = (ux >> 31) != 0u;
+    Real r;
+    if (!swap && !xNeg) {
+        r = floatFromFixed(a, 30 + static_cast<int32_t>(sh));
+    } else {
+        uint32_t ang = sh < 31u ? ((a >> sh) + 1u) >> 1 : 0u;  // atan(t), Q29
+        if (swap) {
+            ang = kHalfPiQ29 - ang;  // >= pi/4
+        }
+        if (xNeg) {
+            ang = kPiQ29 - ang;  // >= pi/2
+        }
+        r = floatFromFixed(ang, 29);
+    }
+    return (uy >> 31) != 0u ? -r : r;
+}
+
+Real fastAsin(Real s) {
+    if ((floatBits(s) & 0x7FFFFFFFu) > 0x3F800000u) {
+        return asinf(s);  // |s| > 1 or NaN: libm's NaN
+    }
+    // asin s = atan2(s, c), c = sqrt(1 - s^2): for |s| < 1/2 as 1 - s s (two roundings),
+    // above as (1 - s)(1 + s), where 1 - s is exact and 1 - s^2 would cancel
+    const Real c2 = lessThan(fabsf(s), 0.5f) ? 1.0f - s * s : (1.0f - s) * (1.0f + s);
+    return fastAtan2(s, fastSqrt(c2));
+}
+
+}  // namespace quadlab

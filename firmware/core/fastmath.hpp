@@ -1,0 +1,33 @@
+// Square root, inverse square root, atan2 and asin for a core without an FPU.
+//
+// On the Due's Cortex-M3 every float operation is a soft-float library call (an add ~40
+// instructions, a multiply ~30, a divide ~150), and newlib's sqrtf (bit by bit, ~310
+// instructions), atan2f (~980) and asinf (~1 090) are built from dozens of them.  The M3
+// does have a single-cycle 32x32 -> 64-bit integer multiply, a hardware divide and CLZ, so
+// these functions take the float apart, do the arithmetic on the integer mantissa in fixed
+// point, and assemble a float again.  Inputs and outputs stay float32; the algorithms that
+// call them are unchanged.  Derivations and error bounds: docs/firmware.md "Cortex-M3
+// numbers"; the bounds are checked by tests/test_firmware_fastmath.py (the shim's
+// ql_fastmath_check sweeps every float32 mantissa at both exponent parities for the
+// square roots, and millions of atan2/asin arguments against a float64 reference).
+//
+//   fastSqrt(x)     correctly rounded: bit-identical to IEEE sqrtf for every x
+//   fastInvSqrt(x)  1/sqrt(x) within 0.51 ulp (1.0f / sqrtf(x) is within ~1 ulp)
+//   fastAtan2(y,x)  within 0.5 ulp + 5e-9 rad of the exact atan2 (the ulp of the result);
+//                   (y, x) near the origin keeps full relative precision
+//   fastAsin(s)     atan2(s, sqrt((1 - s)(1 + s))): within 1 ulp + 1e-8 rad of asin(s)
+//
+// Zeros, subnormals, infinities and NaN take the libm function (or give the same result
+// it does), so the special-value behaviour is exactly libm's.
+#pragma once
+
+#include "types.hpp"
+
+namespace quadlab {
+
+Real fastSqrt(Real x);
+Real fastInvSqrt(Real x);
+Real fastAtan2(Real y, Real x);
+Real fastAsin(Real s);
+
+}  // namespace quadlab

@@ -1,0 +1,66 @@
+// Profiling driver for tools/m3_profile.py: the benchmark's armed FlightCore::step passes,
+// each bracketed by profileMark(k) so that a QEMU execution trace (-singlestep -d exec)
+// can be cut into passes and attributed to functions.  Not a benchmark itself (the trace
+// is slow): a few iterations per pass are enough, every iteration does the same work.
+#include "../../core/flight_core.hpp"
+
+using namespace quadlab;
+
+extern "C" __attribute__((noinline, used)) void profileMark(int k) { __asm__ volatile("" : : "r"(k) : "memory"); }
+
+int main() {
+    constexpr int kN = 20;
+    static Vec3 gyro[kN], accel[kN], mag[kN];
+    for (int i = 0; i < kN; ++i) {
+        const Real a = 0.1f * static_cast<Real>(i);
+        const Quat q = quatFromEuler(0.2f * sinf(a), 0.15f * cosf(a), a);
+        gyro[i] = {0.3f * cosf(a), -0.2f * sinf(a), 0.1f};
+        accel[i] = quatRotateInv(q, {0.1f, -0.05f, -kG0});
+        mag[i] = quatRotateInv(q, {0.22f, 0.01f, 0.42f});
+    }
+    ParamTable params;
+    params.init();
+    FlightCoreSettings fs = flightSettingsFromParams(params);
+    FlightCore core;
+    core.init(fs);
+    ImuCalibrationResult cal;
+    cal.valid = true;
+    core.setImuCalibration(cal);
+    FlightInputs in;
+    in.dt = 0.002f;
+    in.everLink = true;
+    in.batteryV = 15.6f;
+    in.imu.valid = true;
+    in.imu.accel = {0.0f, 0.0f, -kG0};
+    uint32_t tUs = 1000;
+    for (int i = 0; i < 5; ++i) {  // arm
+        tUs += 2000;
+        in.nowUs = tUs;
+        in.lastLinkUs = tUs;
+        in.pilot.armRequest = i == 2;
+        core.step(in);
+    }
+    in.pilot.armRequest = false;
+    in.pilot.throttle = 0.45f;
+    // pass 1: thesis, MARG every tick; 2: thesis, IMU only; 3: cascaded, MARG
+    const bool cascaded[3] = {false, false, true};
+    const bool marg[3] = {true, false, true};
+    uint32_t acc = 0;
+    for (int p = 0; p < 3; ++p) {
+        fs.useCascaded = cascaded[p];
+        core.applySettings(fs);
+        profileMark(p + 1);
+        for (int i = 0; i < kN; ++i) {
+            tUs += 2000;
+            in.nowUs = tUs;
+            in.lastLinkUs = tUs;
+            in.imu.gyro = gyro[i];
+            in.imu.accel = accel[i];
+            in.imu.mag = mag[i];
+            in.imu.magFresh = marg[p];
+            acc += core.step(in).pwmUs[0];
+        }
+        profileMark(-(p + 1));
+    }
+    return core.outputs().safety.mode == FlightMode::Armed ? static_cast<int>(acc & 0u) : 2;
+}
