@@ -1,5 +1,7 @@
 #include "attitude_control.hpp"
 
+#include "fastmath.hpp"
+
 namespace quadlab {
 
 Vec3 eulerRates(Vec3 euler, Vec3 w) {
@@ -16,25 +18,25 @@ Vec3 eulerRates(Vec3 euler, Vec3 w) {
 }
 
 Vec3 eulerRatesFromQuat(const Quat& q, Vec3 w) {
-    const Real r20 = 2.0f * (q.x * q.z - q.w * q.y);
-    const Real r21 = 2.0f * (q.y * q.z + q.w * q.x);
-    const Real r22 = 1.0f - 2.0f * (q.x * q.x + q.y * q.y);
+    const Real r20 = twice(q.x * q.z - q.w * q.y);
+    const Real r21 = twice(q.y * q.z + q.w * q.x);
+    const Real r22 = 1.0f - twice(q.x * q.x + q.y * q.y);
     Real c2 = r21 * r21 + r22 * r22;  // cos^2(theta)
-    if (c2 < 1e-12f) {
+    if (lessThan(c2, 1e-12f)) {
         c2 = 1e-12f;  // |cos(theta)| >= 1e-6, as eulerRates
     }
-    const Real cth = sqrtf(c2);
+    const Real ic = fastInvSqrt(c2);  // 1 / cos(theta), within 0.53 ulp (core/fastmath.hpp)
     const Real sth = -r20;
-    const Real a = (r21 * w.y + r22 * w.z) / c2;  // (sin(phi) q + cos(phi) r) / cos(theta)
-    return {w.x + sth * a, (r22 * w.y - r21 * w.z) / cth, a};
+    const Real a = (r21 * w.y + r22 * w.z) * (ic * ic);  // (sin(phi) q + cos(phi) r) / cos(theta)
+    return {w.x + sth * a, (r22 * w.y - r21 * w.z) * ic, a};
 }
 
 Real tiltCompensatedThrust(Real base, Real c, bool tiltCompensation, Real cap) {
     Real t = base;
     if (tiltCompensation) {
-        t = c > 0.5f ? base / c : base / 0.5f;  // at most x2 beyond 60 deg of tilt
+        t = greaterThan(c, 0.5f) ? base / c : twice(base);  // at most x2 beyond 60 deg of tilt
     }
-    return t < cap ? t : cap;
+    return lessThan(t, cap) ? t : cap;
 }
 
 void ThesisAngleController::init(const ThesisAngleSettings& settings) {
@@ -96,7 +98,7 @@ ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 om
     // Attitude error in the body frame, q_e = q* (x) q_sp; the shortest way round
     // (q and -q are one attitude: the antipodal case gives the same command).
     Quat qe = quatMul(quatConj(q), qSp);
-    if (qe.w < 0.0f) {
+    if (lessThan(qe.w, 0.0f)) {
         qe = {-qe.w, -qe.x, -qe.y, -qe.z};
     }
     const Vec3 k = _settings.angleP;

@@ -27,7 +27,7 @@ Vec3 eulerRatesFromQuat(const Quat& q, Vec3 omega_b);
 Real tiltCompensatedThrust(Real base, Real cosTilt, bool tiltCompensation, Real cap);
 
 /// cos(roll) cos(pitch) = R_nb[2][2] = 1 - 2 (x^2 + y^2): the cosine of the tilt.
-inline Real cosTilt(const Quat& q) { return 1.0f - 2.0f * (q.x * q.x + q.y * q.y); }
+inline Real cosTilt(const Quat& q) { return 1.0f - twice(q.x * q.x + q.y * q.y); }
 
 struct ThesisAngleSettings {
     PidSettings axis[3];  ///< roll, pitch, yaw (yaw: wrap = true)

@@ -114,15 +114,15 @@ void FlightCore::updateVerticalSpeed(const Quat& q, const ImuSample& imu, const 
     }
     if (imu.valid) {
         // only the third row of R_nb is needed (the NED z of the body axes)
-        const Real r20 = 2.0f * (q.x * q.z - q.w * q.y);
-        const Real r21 = 2.0f * (q.y * q.z + q.w * q.x);
-        const Real r22 = 1.0f - 2.0f * (q.x * q.x + q.y * q.y);
+        const Real r20 = twice(q.x * q.z - q.w * q.y);
+        const Real r21 = twice(q.y * q.z + q.w * q.x);
+        const Real r22 = 1.0f - twice(q.x * q.x + q.y * q.y);
         const Real azN = r20 * imu.accel.x + r21 * imu.accel.y + r22 * imu.accel.z + kG0;
         _vzEst += azN * dt;
     }
     const Real sonar = in.groundRange;
-    if (sonar >= 0.0f && sonar != _lastSonar) {
-        if (_lastSonar >= 0.0f && in.nowUs != _lastSonarUs) {
+    if (greaterEqual(sonar, 0.0f) && !equalTo(sonar, _lastSonar)) {
+        if (greaterEqual(_lastSonar, 0.0f) && in.nowUs != _lastSonarUs) {
             const Real rate = -(sonar - _lastSonar) / (static_cast<Real>(in.nowUs - _lastSonarUs) * 1e-6f);
             _vzEst += 0.3f * (rate - _vzEst);  // complementary blend, once per sonar sample
         }
@@ -216,7 +216,7 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
         }
         // 6. collective thrust; on the ground / at low throttle no integrator build-up
         thrust = tiltCompensatedThrust(thrustBase, cTilt, s.tiltCompensation, 2.0f * _hover);
-        if (thrust < s.iResetThrust * _hover) {
+        if (lessThan(thrust, s.iResetThrust * _hover)) {
             _thesis.resetIntegrals();
             _cascaded.resetIntegrals();
         }
@@ -227,11 +227,11 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
     // 7. mixer with desaturation; omega_max is the steady speed at the battery voltage
     //    (what the motors can reach now), never above OMEGA_MAX; recomputed only when
     //    the measured voltage changes
-    const Real v = in.batteryV > 0.0f ? in.batteryV : s.nominalVoltage;
-    if (v != _cachedV) {
+    const Real v = greaterThan(in.batteryV, 0.0f) ? in.batteryV : s.nominalVoltage;
+    if (!equalTo(v, _cachedV)) {
         _cachedV = v;
         const Real w = _esc.steadySpeed(v);
-        const Real wMax = w < s.mixer.omegaMax ? w : s.mixer.omegaMax;
+        const Real wMax = lessThan(w, s.mixer.omegaMax) ? w : s.mixer.omegaMax;
         _cachedUMax = wMax * wMax;
     }
     MixerOutput mo{};

@@ -17,15 +17,13 @@ bool normalise(Vec3& v) {
     return true;
 }
 
-// Normalise a gradient quaternion; false if it is zero (no correction this step).
-bool normaliseGrad(Quat& g) {
+// 1 / |g| of a gradient quaternion, 0 if it is zero or not finite (no correction this step).
+Real gradInvNorm(const Quat& g) {
     const Real n2 = g.w * g.w + g.x * g.x + g.y * g.y + g.z * g.z;
     if (!greaterThan(n2, 0.0f) || !isFinite(n2)) {
-        return false;
+        return 0.0f;
     }
-    const Real inv = fastInvSqrt(n2);
-    g = {g.w * inv, g.x * inv, g.y * inv, g.z * inv};
-    return true;
+    return fastInvSqrt(n2);
 }
 
 }  // namespace
@@ -50,11 +48,12 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
     // body->NED to the report's body->NWU frame: q_wb = [x, -w, z, -y]
     const Quat& qn = _state.q;
     const Real q1 = qn.x, q2 = -qn.w, q3 = qn.z, q4 = -qn.y;  // report's SEq_1..SEq_4
-    // Arithmetic is arranged for the M3's soft float (a float add costs ~1.6 multiplies):
-    // shared products are formed once, and the gradient is computed as grad/2 -- a
-    // power-of-two scale is exact in floating point and vanishes in the normalisation.
-    Quat g{0.0f, 0.0f, 0.0f, 0.0f};  // grad / 2, then qdot_eps
-    bool haveStep = false;
+    // Arithmetic is arranged for the M3's soft float (a float add costs ~1.3 multiplies):
+    // shared products are formed once, doublings move the exponent (twice(), exact), the
+    // gradient is computed as grad/2 -- a power-of-two scale is exact in floating point
+    // and vanishes in the normalisation -- and 1/|grad| is folded into the step gains.
+    Quat g{0.0f, 0.0f, 0.0f, 0.0f};  // grad / 2
+    Real gInv = 0.0f;                // 1 / |grad / 2|: qdot_eps = gInv g; 0 = no step
     Vec3 a = accel;
     if (normalise(a)) {
         const Real q1q3 = q1 * q3, q2q4 = q2 * q4, q1q2 = q1 * q2, q3q4 = q3 * q4;
@@ -63,10 +62,10 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
         const Real t2 = q1q2 + q3q4;          // (R^T e_z)_y / 2
         const Real t3 = 0.5f - q2q2 - q3q3;   // (R^T e_z)_z / 2
         // eq. 25 (d = [0,0,1]) and eq. 26: grad/2 = J_g^T f_g / 2
-        const Real f1 = (t1 + t1) - a.x;
-        const Real f2 = (t2 + t2) - a.y;
-        const Real f3 = (t3 + t3) - a.z;
-        const Real f3x2 = f3 + f3;
+        const Real f1 = twice(t1) - a.x;
+        const Real f2 = twice(t2) - a.y;
+        const Real f3 = twice(t3) - a.z;
+        const Real f3x2 = twice(f3);
         g = {q2 * f2 - q3 * f1,
              q4 * f1 + q1 * f2 - q2 * f3x2,
              q4 * f2 - q1 * f1 - q3 * f3x2,
@@ -83,8 +82,8 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
             const Real hz = m.x * t1 + m.y * t2 + m.z * t3;
             const Real bX = fastSqrt(hx * hx + hy * hy);  // bx / 2
             const Real bZ = hz;                        // bz / 2
-            const Real bx = bX + bX, bz = bZ + bZ;     // the report's b_x, b_z
-            const Real bx2 = bx + bx, bz2 = bz + bz;   // 2 b_x, 2 b_z
+            const Real bx = twice(bX), bz = twice(bZ);    // the report's b_x, b_z
+            const Real bx2 = twice(bx), bz2 = twice(bz);  // 2 b_x, 2 b_z
             // eq. 29 (d = [bx,0,bz]): f_b = 2 bx (row) + 2 bz (row) - m
             const Real f4 = bx2 * u1 + bz2 * t1 - m.x;
             const Real f5 = bx2 * u2 + bz2 * t2 - m.y;
@@ -93,29 +92,32 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
             const Real bxq1 = bx * q1, bxq2 = bx * q2, bxq3 = bx * q3, bxq4 = bx * q4;
             const Real bzq1 = bz * q1, bzq2 = bz * q2, bzq3 = bz * q3, bzq4 = bz * q4;
             g.w += (bzq2 - bxq4) * f5 + bxq3 * f6 - bzq3 * f4;
-            g.x += bzq4 * f4 + (bxq3 + bzq1) * f5 + (bxq4 - (bzq2 + bzq2)) * f6;
-            g.y += (bxq2 + bzq4) * f5 + (bxq1 - (bzq3 + bzq3)) * f6 - ((bxq3 + bxq3) + bzq1) * f4;
-            g.z += (bzq2 - (bxq4 + bxq4)) * f4 + (bzq3 - bxq1) * f5 + bxq2 * f6;
+            g.x += bzq4 * f4 + (bxq3 + bzq1) * f5 + (bxq4 - twice(bzq2)) * f6;
+            g.y += (bxq2 + bzq4) * f5 + (bxq1 - twice(bzq3)) * f6 - (twice(bxq3) + bzq1) * f4;
+            g.z += (bzq2 - twice(bxq4)) * f4 + (bzq3 - bxq1) * f5 + bxq2 * f6;
         }
-        haveStep = normaliseGrad(g);  // eq. 43: qdot_eps = grad / |grad|
-        if (!haveStep) {
+        gInv = gradInvNorm(g);  // eq. 43: qdot_eps = grad / |grad|
+        if (isZero(gInv)) {
             g = {0.0f, 0.0f, 0.0f, 0.0f};
         }
     }
-    if (haveStep && greaterThan(_settings.zeta, 0.0f)) {
+    if (!isZero(gInv) && greaterThan(_settings.zeta, 0.0f)) {
         // eq. 47: omega_eps = 2 q* (x) qdot_eps (vector part); eq. 48: b += zeta omega_eps dt
         const Real ex = q1 * g.x - q2 * g.w - q3 * g.z + q4 * g.y;
         const Real ey = q1 * g.y + q2 * g.z - q3 * g.w - q4 * g.x;
         const Real ez = q1 * g.z - q2 * g.y + q3 * g.x - q4 * g.w;
-        const Real k = 2.0f * _settings.zeta * dt;
+        const Real k = twice(_settings.zeta * dt) * gInv;
         _state.gyroBias = _state.gyroBias + Vec3{k * ex, k * ey, k * ez};
     }
-    // eq. 49: omega_c = omega - b_w, pre-scaled by dt/2 for eq. 11
-    const Real hdt = 0.5f * dt;
-    const Real wx = (gyro.x - _state.gyroBias.x) * hdt;
-    const Real wy = (gyro.y - _state.gyroBias.y) * hdt;
-    const Real wz = (gyro.z - _state.gyroBias.z) * hdt;
-    const Real bdt = _settings.beta * dt;
+    // eq. 49: omega_c = omega - b_w (skipped while b_w = 0: x - 0 = x exactly), pre-scaled
+    // by dt/2 for eq. 11
+    const Vec3 b = _state.gyroBias;
+    const Vec3 wc = isZero(b.x) && isZero(b.y) && isZero(b.z) ? gyro : gyro - b;
+    const Real hdt = halve(dt);
+    const Real wx = wc.x * hdt;
+    const Real wy = wc.y * hdt;
+    const Real wz = wc.z * hdt;
+    const Real bdt = _settings.beta * dt * gInv;
     // eqs. 11, 42, 44: q + (0.5 q (x) [0, w] - beta qdot_eps) dt
     const Real p1 = q1 - (q2 * wx + q3 * wy + q4 * wz) - bdt * g.w;
     const Real p2 = q2 + (q1 * wx + q3 * wz - q4 * wy) - bdt * g.x;

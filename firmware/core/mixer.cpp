@@ -103,13 +103,14 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     }
     // step 1b: nothing to do when the full command fits (no flags)
     bool fits = true;
+    Real uSum[kMotors];
     for (int i = 0; i < kMotors; ++i) {
-        const Real u = uT[i] + uRp[i] + uY[i];
-        fits = fits && greaterEqual(u, 0.0f) && lessEqual(u, uMax);
+        uSum[i] = uT[i] + uRp[i] + uY[i];
+        fits = fits && greaterEqual(uSum[i], 0.0f) && lessEqual(uSum[i], uMax);
     }
     if (fits) {
         for (int i = 0; i < kMotors; ++i) {
-            o.omega[i] = fastSqrt(uT[i] + uRp[i] + uY[i]);  // correctly rounded, as sqrtf
+            o.omega[i] = fastSqrt(uSum[i]);  // correctly rounded, as sqrtf
         }
         return o;
     }
@@ -163,8 +164,7 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     o.sat.yaw = lessThan(k, 1.0f);
     // step 5
     for (int i = 0; i < kMotors; ++i) {
-        const Real u = clampf(base[i] + k * uY[i], 0.0f, uMax);
-        o.omega[i] = fastSqrt(u);
+        o.omega[i] = fastSqrt(clampf(base[i] + k * uY[i], 0.0f, uMax));
     }
     return o;
 }

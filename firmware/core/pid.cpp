@@ -48,7 +48,7 @@ PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, bool saturated) {
             }
             break;
     }
-    if (_state.primed && s.cutoffHz > 0.0f) {
+    if (_state.primed && greaterThan(s.cutoffHz, 0.0f)) {
         const Real alpha = dt / (dt + 1.0f / (kTwoPi * s.cutoffHz));
         _state.dFilt += alpha * (d - _state.dFilt);
     } else {  // no filter (alpha = 1), or

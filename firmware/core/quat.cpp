@@ -64,9 +64,9 @@ Quat quatFromEuler(Real roll, Real pitch, Real yaw) {
 Vec3 quatToEuler(const Quat& q) {
     const Real w = q.w, x = q.x, y = q.y, z = q.z;
     // fixed-point atan2 / asin (core/fastmath.hpp): within 1.5 ulp of the exact angles
-    const Real roll = fastAtan2(2.0f * (w * x + y * z), 1.0f - 2.0f * (x * x + y * y));
-    const Real pitch = fastAsin(clampf(2.0f * (w * y - x * z), -1.0f, 1.0f));
-    const Real yaw = fastAtan2(2.0f * (w * z + x * y), 1.0f - 2.0f * (y * y + z * z));
+    const Real roll = fastAtan2(twice(w * x + y * z), 1.0f - twice(x * x + y * y));
+    const Real pitch = fastAsin(clampf(twice(w * y - x * z), -1.0f, 1.0f));
+    const Real yaw = fastAtan2(twice(w * z + x * y), 1.0f - twice(y * y + z * z));
     return {roll, pitch, yaw};
 }
 

@@ -84,10 +84,10 @@ const SafetyOutputs& SafetyMachine::update(const SafetyInputs& in) {
     _out.killActive = in.kill;
 
     // Battery: warn, then land; each level must hold for batteryFilterUs (sag on punches).
-    const bool measured = in.batteryV > 0.0f;
+    const bool measured = greaterThan(in.batteryV, 0.0f);
     const Real cellV = measured ? in.batteryV * _invCells : 0.0f;
-    const bool warnNow = measured && cellV < s.cellWarnV;
-    const bool landNow = measured && cellV < s.cellLandV;
+    const bool warnNow = measured && lessThan(cellV, s.cellWarnV);
+    const bool landNow = measured && lessThan(cellV, s.cellLandV);
     if (warnNow) {
         if (!_batteryWarnTiming) {
             _batteryWarnTiming = true;
@@ -167,7 +167,7 @@ const SafetyOutputs& SafetyMachine::update(const SafetyInputs& in) {
             case FlightMode::Landing: {
                 // touchdown (sonar close to the ground for landedHoldUs, once the descent
                 // has run for a second) ends it early; otherwise the timeout does
-                const bool low = in.groundRange >= 0.0f && in.groundRange < s.landedRange &&
+                const bool low = greaterEqual(in.groundRange, 0.0f) && lessThan(in.groundRange, s.landedRange) &&
                                  now - _modeSinceUs >= 1000000u;
                 if (!low) {
                     _landedTiming = false;

@@ -71,7 +71,19 @@ inline int32_t orderKey(Real v) {
 inline bool lessThan(Real a, Real b) { return !isNan(a) && !isNan(b) && orderKey(a) < orderKey(b); }
 inline bool lessEqual(Real a, Real b) { return !isNan(a) && !isNan(b) && orderKey(a) <= orderKey(b); }
 inline bool greaterThan(Real a, Real b) { return lessThan(b, a); }
+inline bool equalTo(Real a, Real b) { return !isNan(a) && !isNan(b) && orderKey(a) == orderKey(b); }
 inline bool greaterEqual(Real a, Real b) { return lessEqual(b, a); }
+
+/// 2 v and v / 2, bit-identical to v + v and 0.5f * v: for a normal v whose result stays
+/// normal the exponent field moves by one (an integer add), otherwise the float operation.
+inline Real twice(Real v) {
+    const uint32_t u = floatBits(v);
+    return ((u >> 23) & 0xFFu) - 1u < 253u ? floatFromBits(u + (1u << 23)) : v + v;
+}
+inline Real halve(Real v) {
+    const uint32_t u = floatBits(v);
+    return ((u >> 23) & 0xFFu) - 2u < 253u ? floatFromBits(u - (1u << 23)) : 0.5f * v;
+}
 
 /// v < lo ? lo : (v > hi ? hi : v), NaN passed through, as the float expression would.
 inline Real clampf(Real v, Real lo, Real hi) { return lessThan(v, lo) ? lo : (greaterThan(v, hi) ? hi : v); }

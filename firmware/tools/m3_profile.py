@@ -38,7 +38,12 @@ def symbols(elf: Path) -> dict[int, str]:
     return entries
 
 
-def profile(top: int) -> None:
+def _runtime(name: str) -> bool:
+    """A soft-float / libm routine (not our code)."""
+    return name.startswith("__") or name in ("sqrtf", "atan2f", "asinf", "atanf", "sinf", "cosf")
+
+
+def profile(top: int, callers: bool) -> None:
     fwbuild.make("build/m3/profile.elf")
     elf = fwbuild.BUILD / "m3" / "profile.elf"
     entries = symbols(elf)
@@ -60,6 +65,7 @@ def profile(top: int) -> None:
         self_c: dict[int, collections.Counter] = {p: collections.Counter() for p in PASSES}
         incl_c: dict[int, collections.Counter] = {p: collections.Counter() for p in PASSES}
         calls: dict[int, collections.Counter] = {p: collections.Counter() for p in PASSES}
+        edges: dict[int, collections.Counter] = {p: collections.Counter() for p in PASSES}
         stack: list[str] = []
         with open(log) as fh:
             for line in fh:
@@ -76,6 +82,8 @@ def profile(top: int) -> None:
                     continue
                 f = func_of(pc)
                 if pc in entries:
+                    if stack and not _runtime(stack[-1]):
+                        edges[current][(stack[-1], f)] += 1
                     stack.append(f)
                     calls[current][f] += 1
                 elif not stack or stack[-1] != f:
@@ -93,12 +101,23 @@ def profile(top: int) -> None:
         for f, _ in incl_c[p].most_common(top):
             print(f"  {f[:58]:58s} {self_c[p][f] / ITERATIONS:8.0f} {incl_c[p][f] / ITERATIONS:8.0f}"
                   f" {calls[p][f] / ITERATIONS:6.1f}")
+        if callers:
+            print(f"  runtime calls per iteration, by caller:")
+            per: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+            for (a, b), c in edges[p].items():
+                if _runtime(b):
+                    per[a][b] += c
+            for a, cnt in sorted(per.items(), key=lambda kv: -sum(kv[1].values())):
+                desc = ", ".join(f"{b} {c / ITERATIONS:g}" for b, c in cnt.most_common())
+                print(f"    {a[:50]:50s} {desc}")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--top", type=int, default=30, help="functions listed per pass")
-    profile(ap.parse_args(argv).top)
+    ap.add_argument("--callers", action="store_true", help="soft-float/libm calls by caller")
+    args = ap.parse_args(argv)
+    profile(args.top, args.callers)
     return 0
 
 
