@@ -95,6 +95,11 @@ void CascadedController::reset() {
 
 ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 omega_b, Real dt,
                                          const MixerSaturation& sat) {
+    return update(qSp, q, quatToEuler(q), omega_b, dt, sat);
+}
+
+ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt,
+                                         const MixerSaturation& sat) {
     // Attitude error in the body frame, q_e = q* (x) q_sp; the shortest way round
     // (q and -q are one attitude: the antipodal case gives the same command).
     Quat qe = quatMul(quatConj(q), qSp);
@@ -104,10 +109,14 @@ ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 om
     const Vec3 k = _settings.angleP;
     const Vec3 rMax = _settings.rateMax;
     ControlOutput o{};
-    o.euler = quatToEuler(q);
+    o.euler = euler;
     // rotation vector of q_e (rad, body axes): 2 atan2(|v|, w) v/|v|
-    const Real n = sqrtf(qe.x * qe.x + qe.y * qe.y + qe.z * qe.z);
-    const Real s = n > 1e-12f ? 2.0f * atan2f(n, qe.w) / n : 2.0f;
+    const Real n2 = qe.x * qe.x + qe.y * qe.y + qe.z * qe.z;
+    Real s = 2.0f;  // the limit of 2 atan2(n, w) / n for n -> 0 (w -> 1)
+    if (greaterThan(n2, 1e-24f)) {
+        const Real invN = fastInvSqrt(n2);
+        s = twice(fastAtan2(n2 * invN, qe.w)) * invN;  // |v| = n2 / |v|, no sqrt or divide
+    }
     o.rateSetpoint = {clampf(k.x * s * qe.x, -rMax.x, rMax.x),
                       clampf(k.y * s * qe.y, -rMax.y, rMax.y),
                       clampf(k.z * s * qe.z, -rMax.z, rMax.z)};

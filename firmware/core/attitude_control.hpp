@@ -75,6 +75,9 @@ public:
         for (Pid& p : _rate) p.resetIntegral();
     }
     ControlOutput update(const Quat& qSp, const Quat& q, Vec3 omega_b, Real dt, const MixerSaturation& sat);
+    /// Same with the Euler angles of q already computed (reported in ControlOutput::euler).
+    ControlOutput update(const Quat& qSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt,
+                         const MixerSaturation& sat);
     Pid& pid(int axis) { return _rate[axis]; }
 
 private:

@@ -52,6 +52,11 @@ constexpr int32_t kAtanPoly[10] = {1073741803, -357912299, 214710105, -152978387
 constexpr uint32_t kPiQ29 = 1686629713u;     // pi 2^29, rounded
 constexpr uint32_t kHalfPiQ29 = 843314857u;  // pi/2 2^29, rounded
 
+// a b / 2^30 rounded (Q30 product); one SMULL and three instructions on the M3
+inline int32_t mulQ30(int32_t a, int32_t b) {
+    return static_cast<int32_t>((static_cast<int64_t>(a) * b + (int64_t{1} << 29)) >> 30);
+}
+
 // v 2^-k as a float, rounded to nearest (ties up), v > 0; the result must be normal.
 inline Real floatFromFixed(uint32_t v, int32_t k) {
     const int32_t lz = __builtin_clz(v);
@@ -131,11 +136,12 @@ Real fastAtan2(Real y, Real x) {
     q = (q << 6) | ((rem << 6) / mDen);
     // atan(t) = t P(t^2), Horner in Q30 with rounding
     const uint32_t t = sh < 31u ? q >> sh : 0u;  // Q30, <= 2^30
-    const int32_t z = static_cast<int32_t>((static_cast<uint64_t>(t) * t + (1u << 29)) >> 30);
+    const int32_t z = mulQ30(static_cast<int32_t>(t), static_cast<int32_t>(t));  // t^2
     int32_t p = kAtanPoly[9];
+    // unrolled: as a loop GCC hoists z's sign extension and loses the SMULL (~2x slower)
+#pragma GCC unroll 9
     for (int k = 8; k >= 0; --k) {
-        const int64_t acc = static_cast<int64_t>(kAtanPoly[k]) * (int64_t{1} << 30) + (int64_t{1} << 29);
-        p = static_cast<int32_t>((acc + static_cast<int64_t>(p) * z) >> 30);
+        p = kAtanPoly[k] + mulQ30(p, z);
     }
     // atan(t) 2^(30 + sh) = q P: kept with its own exponent, so that a small angle keeps its
     // relative precision (P is in [pi/4, 1], positive)

@@ -30,4 +30,25 @@ Real fastInvSqrt(Real x);
 Real fastAtan2(Real y, Real x);
 Real fastAsin(Real s);
 
+/// floor(v + 1/2) for 0 <= v < 2^32, computed exactly on the bits (0 for v < 1/2,
+/// negative or NaN; 2^32 - 1 above the range): what static_cast<uint32_t>(v + 0.5f)
+/// gives wherever v + 0.5f is exact (e.g. every pulse width in us), without the soft-float
+/// add and conversion.
+inline uint32_t roundHalfUp(Real v) {
+    const uint32_t u = floatBits(v);
+    if (u < 0x3F000000u) {
+        return 0u;  // +0 <= v < 1/2
+    }
+    if (u >= 0x4F800000u) {
+        return u <= 0x7F800000u ? 0xFFFFFFFFu : 0u;  // v >= 2^32 (+inf included); NaN or negative
+    }
+    const uint32_t e = u >> 23;  // 126 .. 158
+    const uint32_t m = (u & 0x007FFFFFu) | 0x00800000u;
+    if (e >= 150u) {
+        return m << (e - 150u);  // an integer already
+    }
+    const uint32_t sh = 150u - e;  // fraction bits, 1 .. 24
+    return (m + (1u << (sh - 1u))) >> sh;
+}
+
 }  // namespace quadlab

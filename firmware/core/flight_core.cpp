@@ -1,5 +1,7 @@
 #include "flight_core.hpp"
 
+#include "fastmath.hpp"
+
 namespace quadlab {
 
 FlightCoreSettings flightSettingsFromParams(const ParamTable& p) {
@@ -103,7 +105,8 @@ bool FlightCore::applySettings(const FlightCoreSettings& s) {
     return applyDerived(s);
 }
 
-void FlightCore::updateVerticalSpeed(const Quat& q, const ImuSample& imu, const FlightInputs& in, Real dt) {
+void FlightCore::updateVerticalSpeed(const Quat& q, Real cTilt, const ImuSample& imu, const FlightInputs& in,
+                                     Real dt) {
     // Vertical speed (NED, down +): the accelerometer's specific force rotated to NED plus
     // gravity, integrated; pulled towards the sonar's rate of change (height = -z) when
     // the sonar gives a new reading; zero while disarmed (on the ground).
@@ -116,7 +119,7 @@ void FlightCore::updateVerticalSpeed(const Quat& q, const ImuSample& imu, const 
         // only the third row of R_nb is needed (the NED z of the body axes)
         const Real r20 = twice(q.x * q.z - q.w * q.y);
         const Real r21 = twice(q.y * q.z + q.w * q.x);
-        const Real r22 = 1.0f - twice(q.x * q.x + q.y * q.y);
+        const Real r22 = cTilt;  // 1 - 2 (x^2 + y^2), computed once per tick
         const Real azN = r20 * imu.accel.x + r21 * imu.accel.y + r22 * imu.accel.z + kG0;
         _vzEst += azN * dt;
     }
@@ -156,7 +159,7 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
     const Quat q = _override ? _overrideQ : _ahrs.quaternion();
     const Vec3 euler = quatToEuler(q);
     const Real cTilt = cosTilt(q);
-    updateVerticalSpeed(q, imu, in, dt);
+    updateVerticalSpeed(q, cTilt, imu, in, dt);
 
     // 3. safety state machine
     SafetyInputs si;
@@ -210,7 +213,7 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
     if (armedNow) {
         // 5. attitude controller -> torque (N m); the yaw PID wraps its error itself
         if (s.useCascaded) {
-            c = _cascaded.update(quatFromEuler(sp.x, sp.y, sp.z), q, imu.gyro, dt, _out.sat);
+            c = _cascaded.update(quatFromEuler(sp.x, sp.y, sp.z), q, euler, imu.gyro, dt, _out.sat);
         } else {
             c = _thesis.update(sp, q, euler, imu.gyro, dt, _out.sat);
         }
@@ -247,12 +250,12 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
         if (so.escCalOutput) {
             pwm[i] = so.escCalHigh ? s.esc.pwmMaxUs : s.esc.pwmMinUs;
         }
-        _out.pwmUs[i] = static_cast<uint16_t>(pwm[i] + 0.5f);  // within [PWM_MIN, PWM_MAX] by construction
+        _out.pwmUs[i] = static_cast<uint16_t>(roundHalfUp(pwm[i]));  // within [PWM_MIN, PWM_MAX] by construction
     }
     // 10. kill: applied last, after everything else
     if (in.pilot.kill) {
         for (int i = 0; i < kMotors; ++i) {
-            _out.pwmUs[i] = static_cast<uint16_t>(s.esc.pwmMinUs + 0.5f);
+            _out.pwmUs[i] = static_cast<uint16_t>(roundHalfUp(s.esc.pwmMinUs));
             _out.omegaCmd[i] = 0.0f;
         }
     }

@@ -52,9 +52,10 @@ Quat quatFromAxisAngle(Vec3 axis, Real angle) {
 }
 
 Quat quatFromEuler(Real roll, Real pitch, Real yaw) {
-    const Real cr = cosf(0.5f * roll), sr = sinf(0.5f * roll);
-    const Real cp = cosf(0.5f * pitch), sp = sinf(0.5f * pitch);
-    const Real cy = cosf(0.5f * yaw), sy = sinf(0.5f * yaw);
+    const Real hr = halve(roll), hp = halve(pitch), hy = halve(yaw);
+    const Real cr = cosf(hr), sr = sinf(hr);
+    const Real cp = cosf(hp), sp = sinf(hp);
+    const Real cy = cosf(hy), sy = sinf(hy);
     return {cr * cp * cy + sr * sp * sy,
             sr * cp * cy - cr * sp * sy,
             cr * sp * cy + sr * cp * sy,

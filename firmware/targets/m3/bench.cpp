@@ -144,6 +144,7 @@ int main() {
     }
     in.pilot.armRequest = false;
     in.pilot.throttle = 0.45f;
+    in.pilot.euler = {0.1f, -0.05f, 0.3f};
     int armedOk = core.outputs().safety.mode == FlightMode::Armed ? 1 : 0;
     struct Pass {
         const char* name;
