@@ -120,9 +120,10 @@ ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 eu
     o.rateSetpoint = {clampf(k.x * s * qe.x, -rMax.x, rMax.x),
                       clampf(k.y * s * qe.y, -rMax.y, rMax.y),
                       clampf(k.z * s * qe.z, -rMax.z, rMax.z)};
-    o.torque.x = _rate[0].update(o.rateSetpoint.x, omega_b.x, 0.0f, dt, sat.rollPitch).u;
-    o.torque.y = _rate[1].update(o.rateSetpoint.y, omega_b.y, 0.0f, dt, sat.rollPitch).u;
-    o.torque.z = _rate[2].update(o.rateSetpoint.z, omega_b.z, 0.0f, dt, sat.yaw).u;
+    const Real invDt = 1.0f / dt;  // one division for the three D terms
+    o.torque.x = _rate[0].update(o.rateSetpoint.x, omega_b.x, 0.0f, dt, invDt, sat.rollPitch).u;
+    o.torque.y = _rate[1].update(o.rateSetpoint.y, omega_b.y, 0.0f, dt, invDt, sat.rollPitch).u;
+    o.torque.z = _rate[2].update(o.rateSetpoint.z, omega_b.z, 0.0f, dt, invDt, sat.yaw).u;
     return o;
 }
 

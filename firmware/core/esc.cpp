@@ -20,9 +20,10 @@ Real EscMap::motorVoltage(Real omega) const {
     return omega * (_settings.ke + _c1 * omega) + _c0;
 }
 
-Real EscMap::duty(Real omega, Real invV) const {
-    const Real d = motorVoltage(omega) * invV;
-    return isFinite(d) ? clampf(d, 0.0f, 1.0f) : 0.0f;
+// duty * span, as clamp(V_m (span / V), 0, span): the span folded into 1/V once per call
+inline Real EscMap::dutySpan(Real omega, Real spanInvV, Real span) const {
+    const Real d = motorVoltage(omega) * spanInvV;
+    return isFinite(d) ? clampf(d, 0.0f, span) : 0.0f;
 }
 
 void EscMap::pulsesUs(const Real omega[4], Real vBatt, bool armed, Real out[4]) const {
@@ -30,12 +31,13 @@ void EscMap::pulsesUs(const Real omega[4], Real vBatt, bool armed, Real out[4]) 
     // no usable voltage estimate: duty 0 (idle), never blind full throttle
     const Real invV = greaterThan(vBatt, 0.0f) ? 1.0f / vBatt : 0.0f;
     const Real span = s.pwmMaxUs - s.pwmMinUs;
+    const Real spanInvV = invV * span;
     for (int i = 0; i < 4; ++i) {
         if (!armed) {
             out[i] = s.pwmMinUs;
             continue;
         }
-        const Real pwm = s.pwmMinUs + duty(omega[i], invV) * span;
+        const Real pwm = s.pwmMinUs + dutySpan(omega[i], spanInvV, span);
         out[i] = greaterThan(pwm, s.pwmIdleUs) ? pwm : s.pwmIdleUs;
     }
 }

@@ -35,7 +35,7 @@ public:
     const EscSettings& settings() const { return _settings; }
 
 private:
-    Real duty(Real omega, Real invV) const;
+    Real dutySpan(Real omega, Real spanInvV, Real span) const;
     EscSettings _settings{};
     Real _c1 = 0.0f;  ///< R d / K_e (bldc): V = omega (K_e + c1 omega) + c0
     Real _c0 = 0.0f;  ///< R i0

@@ -52,6 +52,12 @@ constexpr int32_t kAtanPoly[10] = {1073741803, -357912299, 214710105, -152978387
 constexpr uint32_t kPiQ29 = 1686629713u;     // pi 2^29, rounded
 constexpr uint32_t kHalfPiQ29 = 843314857u;  // pi/2 2^29, rounded
 
+// sin(r) ~ r S(r^2), cos(r) ~ C(r^2) on |r| <= pi/4, Q30, fitted like kAtanPoly: 1.2e-9 and
+// 5e-11 with exact arithmetic, ~2e-9 with the Q30 evaluation.
+constexpr int32_t kSinPoly[4] = {1073741809, -178956649, 8945971, -208973};
+constexpr int32_t kCosPoly[5] = {1073741824, -536870908, 44739189, -1491064, 26178};
+constexpr int32_t kHalfPiQ30 = 1686629713;  // pi/2 2^30, rounded
+
 // a b / 2^30 rounded (Q30 product); one SMULL and three instructions on the M3
 inline int32_t mulQ30(int32_t a, int32_t b) {
     return static_cast<int32_t>((static_cast<int64_t>(a) * b + (int64_t{1} << 29)) >> 30);
@@ -65,6 +71,15 @@ inline Real floatFromFixed(uint32_t v, int32_t k) {
     // value (n / 2^31) 2^(31 - k - lz): biased exponent 158 - k - lz; adding mant (with its
     // leading one, or a rounding carry to 2^24) to (exponent - 1) << 23 assembles the float
     return floatFromBits((static_cast<uint32_t>(157 - k - lz) << 23) + mant);
+}
+
+// v 2^-30 as a float, v a signed Q30 value (0 gives +0)
+inline Real floatFromQ30(int32_t v) {
+    if (v == 0) {
+        return 0.0f;
+    }
+    const Real m = floatFromFixed(static_cast<uint32_t>(v < 0 ? -v : v), 30);
+    return v < 0 ? -m : m;
 }
 
 }  // namespace
@@ -161,6 +176,45 @@ Real fastAtan2(Real y, Real x) {
         r = floatFromFixed(ang, 29);
     }
     return (uy >> 31) != 0u ? -r : r;
+}
+
+void fastSinCos(Real x, Real& s, Real& c) {
+    const uint32_t u = floatBits(x);
+    const uint32_t ax = u & 0x7FFFFFFFu;
+    const uint32_t e = ax >> 23;
+    if (e < 107u || e > 127u) {  // |x| < 2^-20 or |x| >= 2 (or not finite): libm
+        s = sinf(x);
+        c = cosf(x);
+        return;
+    }
+    // |x| 2^30 (< 2^31), and one quadrant step: |x| = k pi/2 + r, k in {0, 1}, |r| <= pi/4
+    const uint32_t m = (ax & kMantMask) | kImplicit;
+    const int32_t xq = static_cast<int32_t>(e >= 120u ? m << (e - 120u) : (m + (1u << (119u - e))) >> (120u - e));
+    const bool k1 = xq > kHalfPiQ30 / 2;
+    const int32_t r = k1 ? xq - kHalfPiQ30 : xq;
+    const int32_t z = mulQ30(r, r);
+    int32_t sp = kSinPoly[3];
+#pragma GCC unroll 3
+    for (int i = 2; i >= 0; --i) {
+        sp = kSinPoly[i] + mulQ30(sp, z);
+    }
+    int32_t cp = kCosPoly[4];
+#pragma GCC unroll 4
+    for (int i = 3; i >= 0; --i) {
+        cp = kCosPoly[i] + mulQ30(cp, z);
+    }
+    Real sinAbs, cosAbs;  // of |x|
+    if (k1) {
+        sinAbs = floatFromQ30(cp);                   // sin(pi/2 + r) = cos r
+        cosAbs = -floatFromQ30(mulQ30(r, sp));      // cos(pi/2 + r) = -sin r
+    } else {
+        // sin |x| = |x| S: the float's own mantissa times S keeps the relative precision
+        const uint32_t prod = static_cast<uint32_t>((static_cast<uint64_t>(m) * static_cast<uint32_t>(sp)) >> 24);
+        sinAbs = floatFromFixed(prod, 156 - static_cast<int32_t>(e));
+        cosAbs = floatFromQ30(cp);
+    }
+    s = (u >> 31) != 0u ? -sinAbs : sinAbs;
+    c = cosAbs;
 }
 
 Real fastAsin(Real s) {

@@ -15,7 +15,8 @@
 //   fastInvSqrt(x)  1/sqrt(x) within 0.51 ulp (1.0f / sqrtf(x) is within ~1 ulp)
 //   fastAtan2(y,x)  within 0.5 ulp + 5e-9 rad of the exact atan2 (the ulp of the result);
 //                   (y, x) near the origin keeps full relative precision
-//   fastAsin(s)     atan2(s, sqrt((1 - s)(1 + s))): within 1 ulp + 1e-8 rad of asin(s)
+//   fastAsin(s)     atan2(s, sqrt(1 - s^2)): within 1.5 ulp of asin(s)
+//   fastSinCos(x)   both within 0.5 ulp + 2e-9 for |x| < 2
 //
 // Zeros, subnormals, infinities and NaN take the libm function (or give the same result
 // it does), so the special-value behaviour is exactly libm's.
@@ -29,6 +30,9 @@ Real fastSqrt(Real x);
 Real fastInvSqrt(Real x);
 Real fastAtan2(Real y, Real x);
 Real fastAsin(Real s);
+/// sin and cos of x at once; |x| < 2 (half-angles of attitudes) in fixed point, within
+/// 2e-9 absolute (sin keeps its relative precision near 0); libm beyond.
+void fastSinCos(Real x, Real& s, Real& c);
 
 /// floor(v + 1/2) for 0 <= v < 2^32, computed exactly on the bits (0 for v < 1/2,
 /// negative or NaN; 2^32 - 1 above the range): what static_cast<uint32_t>(v + 0.5f)

@@ -89,6 +89,8 @@ bool FlightCore::applyDerived(const FlightCoreSettings& s) {
     _settings = s;
     _esc.init(s.esc);
     _hover = s.massKg * kG0;
+    _thrustCap = 2.0f * _hover;
+    _iResetN = s.iResetThrust * _hover;
     const Real wFull = _esc.steadySpeed(s.nominalVoltage);
     _fullThrust = 4.0f * s.mixer.thrustCoeff * wFull * wFull;  // throttle 1 at nominal V
     _cachedV = -1.0f;  // force the omega_max cache to refresh
@@ -218,8 +220,8 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
             c = _thesis.update(sp, q, euler, imu.gyro, dt, _out.sat);
         }
         // 6. collective thrust; on the ground / at low throttle no integrator build-up
-        thrust = tiltCompensatedThrust(thrustBase, cTilt, s.tiltCompensation, 2.0f * _hover);
-        if (lessThan(thrust, s.iResetThrust * _hover)) {
+        thrust = tiltCompensatedThrust(thrustBase, cTilt, s.tiltCompensation, _thrustCap);
+        if (lessThan(thrust, _iResetN)) {
             _thesis.resetIntegrals();
             _cascaded.resetIntegrals();
         }

@@ -104,6 +104,8 @@ private:
 
     FlightCoreSettings _settings{};
     Real _hover = 0.0f;       ///< m g, N
+    Real _thrustCap = 0.0f;   ///< 2 m g, N: the tilt-compensated thrust's bound
+    Real _iResetN = 0.0f;     ///< I_RESET_THR m g, N: integrators held below this thrust
     Real _fullThrust = 0.0f;  ///< thrust at throttle 1 and nominal voltage, N
     Real _cachedV = -1.0f;    ///< battery voltage the omega_max cache is for
     Real _cachedUMax = 0.0f;  ///< omega_max^2 at _cachedV

@@ -150,17 +150,29 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
         }
     }
     // step 4: yaw last, largest k in [0, 1] keeping every motor in [0, u_max]
-    Real k = 1.0f;
+    //   k_i = room_i / |u_y,i| (room: u_max - base above, base below); the smallest ratio is
+    //   found by cross-multiplying (the denominators are > 0), so one division, not four
+    Real kNum = 1.0f, kDen = 1.0f;  // k = kNum / kDen, starting at 1
     for (int i = 0; i < kMotors; ++i) {
-        Real ki = 1.0f;
+        Real num, den;
         if (greaterThan(uY[i], 0.0f)) {
-            ki = (uMax - base[i]) / uY[i];
+            num = uMax - base[i];
+            den = uY[i];
         } else if (lessThan(uY[i], 0.0f)) {
-            ki = base[i] / -uY[i];
+            num = base[i];
+            den = -uY[i];
+        } else {
+            continue;
         }
-        k = lessThan(ki, k) ? ki : k;
+        if (lessThan(num * kDen, kNum * den)) {
+            kNum = num;
+            kDen = den;
+        }
     }
-    k = clampf(k, 0.0f, 1.0f);
+    Real k = 1.0f;
+    if (!equalTo(kNum, kDen)) {
+        k = clampf(kNum / kDen, 0.0f, 1.0f);
+    }
     o.sat.yaw = lessThan(k, 1.0f);
     // step 5
     for (int i = 0; i < kMotors; ++i) {

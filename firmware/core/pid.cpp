@@ -11,13 +11,22 @@ void Pid::setSettings(const PidSettings& settings) {
     _settings = settings;
     _dtMin = 0.2f * settings.nominalDt;
     _dtMax = 5.0f * settings.nominalDt;
+    _invDtMin = 1.0f / _dtMin;
+    _invDtMax = 1.0f / _dtMax;
 }
 
 void Pid::reset() { _state = PidState{}; }
 
-PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, bool saturated) {
+PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, Real invDt, bool saturated) {
     const PidSettings& s = _settings;
-    dt = clampf(dt, _dtMin, _dtMax);
+    // dt bounded to [0.2, 5] x nominal, and 1/dt with it
+    if (lessThan(dt, _dtMin)) {
+        dt = _dtMin;
+        invDt = _invDtMin;
+    } else if (greaterThan(dt, _dtMax)) {
+        dt = _dtMax;
+        invDt = _invDtMax;
+    }
     Real e = r - y;
     if (s.wrap) {
         e = wrapPi(e);
@@ -35,7 +44,7 @@ PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, bool saturated) {
                 if (s.wrap) {
                     dy = wrapPi(dy);
                 }
-                d = -dy / dt;
+                d = -dy * invDt;
             }
             break;
         case DerivativeSource::Error:
@@ -44,7 +53,7 @@ PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, bool saturated) {
                 if (s.wrap) {
                     de = wrapPi(de);
                 }
-                d = de / dt;
+                d = de * invDt;
             }
             break;
     }
@@ -54,13 +63,16 @@ PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, bool saturated) {
     } else {  // no filter (alpha = 1), or
         _state.dFilt = d;  // the first step: the filter starts at the first sample
     }
-    const Real dTerm = s.kd * _state.dFilt;
+    // kd = 0 (e.g. the yaw rate loop): D is exactly 0 for a finite filter state, skipped
+    const bool noD = isZero(s.kd) && isFinite(_state.dFilt);
+    const Real dTerm = noD ? 0.0f : s.kd * _state.dFilt;
 
-    if (!saturated || e * _state.integral < 0.0f) {  // saturated: may only unwind
+    if (!saturated || oppositeSigns(e, _state.integral)) {  // saturated: may only unwind
         _state.integral += s.ki * e * dt;
     }
     _state.integral = clampf(_state.integral, -s.iLimit, s.iLimit);
-    const Real u = clampf(p + _state.integral + dTerm, -s.outLimit, s.outLimit);
+    const Real pi = p + _state.integral;
+    const Real u = clampf(noD ? pi : pi + dTerm, -s.outLimit, s.outLimit);
 
     _state.prevMeas = y;
     _state.prevError = e;

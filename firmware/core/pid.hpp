@@ -49,7 +49,13 @@ public:
 
     /// One step.  r setpoint, y measurement, ydot measured rate (Rate source only),
     /// dt measured period (s), saturated: the mixer saturated this axis (anti-windup).
-    PidOutput update(Real r, Real y, Real ydot, Real dt, bool saturated);
+    PidOutput update(Real r, Real y, Real ydot, Real dt, bool saturated) {
+        const bool needInv = _settings.source != DerivativeSource::Rate && _state.primed;
+        return update(r, y, ydot, dt, needInv ? 1.0f / dt : 0.0f, saturated);
+    }
+    /// Same with invDt = 1 / dt given (several PIDs on one period share one division: a
+    /// finite-difference derivative multiplies by it instead of dividing by dt).
+    PidOutput update(Real r, Real y, Real ydot, Real dt, Real invDt, bool saturated);
 
     const PidState& state() const { return _state; }
     /// New gains and limits, state kept (live retuning).
@@ -60,6 +66,8 @@ private:
     PidSettings _settings{};
     Real _dtMin = 0.0004f;  ///< 0.2 x nominal period (derived once, not per step)
     Real _dtMax = 0.01f;    ///< 5 x nominal period
+    Real _invDtMin = 2500.0f;  ///< 1 / _dtMin
+    Real _invDtMax = 100.0f;   ///< 1 / _dtMax
     PidState _state{};
 };
 

@@ -52,10 +52,10 @@ Quat quatFromAxisAngle(Vec3 axis, Real angle) {
 }
 
 Quat quatFromEuler(Real roll, Real pitch, Real yaw) {
-    const Real hr = halve(roll), hp = halve(pitch), hy = halve(yaw);
-    const Real cr = cosf(hr), sr = sinf(hr);
-    const Real cp = cosf(hp), sp = sinf(hp);
-    const Real cy = cosf(hy), sy = sinf(hy);
+    Real cr, sr, cp, sp, cy, sy;  // fixed-point sin/cos (core/fastmath.hpp): ~2e-9
+    fastSinCos(halve(roll), sr, cr);
+    fastSinCos(halve(pitch), sp, cp);
+    fastSinCos(halve(yaw), sy, cy);
     return {cr * cp * cy + sr * sp * sy,
             sr * cp * cy - cr * sp * sy,
             cr * sp * cy + sr * cp * sy,

@@ -85,6 +85,12 @@ inline Real halve(Real v) {
     return ((u >> 23) & 0xFFu) - 2u < 253u ? floatFromBits(u - (1u << 23)) : 0.5f * v;
 }
 
+/// a b < 0 on the sign bits: both non-zero, neither NaN, signs differ (the float product
+/// would say the same except when it underflows to -0, below 1e-45).
+inline bool oppositeSigns(Real a, Real b) {
+    return !isNan(a) && !isNan(b) && !isZero(a) && !isZero(b) && ((floatBits(a) ^ floatBits(b)) >> 31) != 0u;
+}
+
 /// v < lo ? lo : (v > hi ? hi : v), NaN passed through, as the float expression would.
 inline Real clampf(Real v, Real lo, Real hi) { return lessThan(v, lo) ? lo : (greaterThan(v, hi) ? hi : v); }
 inline Real signf(Real v) { return greaterThan(v, 0.0f) ? 1.0f : (lessThan(v, 0.0f) ? -1.0f : 0.0f); }

@@ -371,14 +371,17 @@ void ql_madgwick_step(const float* in7, const float* sample9, int useMag, float 
 extern "C" {
 
 // core/fastmath over arrays (tests/test_firmware_fastmath.py measures the errors):
-// fn 0 fastSqrt(a), 1 fastInvSqrt(a), 2 fastAtan2(a, b), 3 fastAsin(a).
+// fn 0 fastSqrt(a), 1 fastInvSqrt(a), 2 fastAtan2(a, b), 3 fastAsin(a), 4 / 5 sin / cos of
+// fastSinCos(a).
 void ql_fastmath_run(int fn, int n, const float* a, const float* b, float* out) {
     for (int i = 0; i < n; ++i) {
         switch (fn) {
             case 0: out[i] = fastSqrt(a[i]); break;
             case 1: out[i] = fastInvSqrt(a[i]); break;
             case 2: out[i] = fastAtan2(a[i], b[i]); break;
-            default: out[i] = fastAsin(a[i]); break;
+            case 3: out[i] = fastAsin(a[i]); break;
+            case 4: { Real c; fastSinCos(a[i], out[i], c); break; }
+            default: { Real s; fastSinCos(a[i], s, out[i]); break; }
         }
     }
 }

@@ -42,6 +42,7 @@ int main() {
     }
     in.pilot.armRequest = false;
     in.pilot.throttle = 0.45f;
+    in.pilot.euler = {0.1f, -0.05f, 0.3f};  // as the benchmark
     // pass 1: thesis, MARG every tick; 2: thesis, IMU only; 3: cascaded, MARG
     const bool cascaded[3] = {false, false, true};
     const bool marg[3] = {true, false, true};
