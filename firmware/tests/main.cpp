@@ -14,6 +14,7 @@ void testRadio(Harness& h);
 void testScheduler(Harness& h);
 void testFlightCore(Harness& h);
 void testNmeaRemapPilot(Harness& h);
+void testFastMath(Harness& h);
 
 int main() {
     Harness h;
@@ -29,6 +30,7 @@ int main() {
     testScheduler(h);
     testFlightCore(h);
     testNmeaRemapPilot(h);
+    testFastMath(h);
 #ifdef QUADLAB_FORCE_FAILURE
     h.begin("forced");
     CHECK(h, 1 + 1 == 3);  // this build must exit non-zero (tests the exit-status path)

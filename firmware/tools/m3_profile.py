@@ -13,6 +13,7 @@ Run: ``python3 firmware/tools/m3_profile.py [--top N]``.
 from __future__ import annotations
 
 import argparse
+import bisect
 import collections
 import re
 import subprocess
@@ -48,7 +49,6 @@ def profile(top: int, callers: bool) -> None:
     elf = fwbuild.BUILD / "m3" / "profile.elf"
     entries = symbols(elf)
     starts = sorted(entries)
-    import bisect
 
     def func_of(pc: int) -> str:
         return entries[starts[bisect.bisect_right(starts, pc) - 1]]
@@ -96,13 +96,13 @@ def profile(top: int, callers: bool) -> None:
                     incl_c[current][g] += 1
     for p, name in PASSES.items():
         total = sum(self_c[p].values()) / ITERATIONS
-        print(f"\npass {p}: {name}: {total:.0f} instructions per iteration (incl. profileMark-free loop)")
+        print(f"\npass {p}: {name}: {total:.0f} instructions per iteration (the driver loop included)")
         print(f"  {'function':58s} {'self':>8s} {'incl':>8s} {'calls':>6s}")
         for f, _ in incl_c[p].most_common(top):
             print(f"  {f[:58]:58s} {self_c[p][f] / ITERATIONS:8.0f} {incl_c[p][f] / ITERATIONS:8.0f}"
                   f" {calls[p][f] / ITERATIONS:6.1f}")
         if callers:
-            print(f"  runtime calls per iteration, by caller:")
+            print("  runtime calls per iteration, by caller:")
             per: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
             for (a, b), c in edges[p].items():
                 if _runtime(b):

@@ -1,0 +1,110 @@
+"""Error bounds of the firmware's fixed-point math (``firmware/core/fastmath``), measured
+here and stated in ``docs/firmware.md`` ("Cortex-M3 numbers").
+
+The square roots are swept over every float32 mantissa at an even and an odd exponent (all
+that the algorithm sees: the exponent only shifts the result); atan2, asin and sin/cos over
+millions of seeded arguments against NumPy's float64 functions.  An ulp is that of the
+float32 result.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+_spec = importlib.util.spec_from_file_location(
+    "fwbuild", Path(__file__).resolve().parents[1] / "firmware" / "tools" / "fwbuild.py"
+)
+fw = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(fw)
+
+pytestmark = [
+    pytest.mark.firmware,
+    pytest.mark.skipif(bool(fw.have("g++", "make")), reason="needs g++ and make"),
+]
+
+SQRT, INV_SQRT, ATAN2, ASIN, SIN, COS = range(6)
+
+
+@pytest.fixture(scope="module")
+def lib():
+    return fw.load_shim()
+
+
+def _run(lib, fn, a, b=None):
+    a = fw.f32(a)
+    b = a if b is None else fw.f32(b)
+    out = np.zeros_like(a)
+    lib.ql_fastmath_run(fn, a.size, fw.ptr(a), fw.ptr(b), fw.ptr(out))
+    return out
+
+
+def _ulp(ref):
+    v = np.abs(np.asarray(ref, dtype=np.float32))
+    return (np.nextafter(v, np.float32(np.inf)) - v).astype(np.float64)
+
+
+@pytest.mark.parametrize("biased_exponent", [127, 128])
+def test_sqrt_is_correctly_rounded_and_inv_sqrt_within_053_ulp(lib, biased_exponent):
+    x = ((np.uint32(biased_exponent) << 23) | np.arange(2**23, dtype=np.uint32)).view(np.float32)
+    s = _run(lib, SQRT, x)
+    # IEEE sqrt is correctly rounded; so is NumPy's float32 sqrt: bit for bit
+    assert np.array_equal(s.view(np.uint32), np.sqrt(x).view(np.uint32))
+    ref = 1.0 / np.sqrt(x.astype(np.float64))
+    err = np.abs(_run(lib, INV_SQRT, x) - ref) / _ulp(ref)
+    assert err.max() < 0.53, err.max()  # measured 0.511 / 0.523 (1/sqrtf: up to 1.5 ulp)
+
+
+def test_sqrt_specials(lib):
+    x = np.float32([0.0, -0.0, np.inf, -1.0, np.nan, 1e-40, 4.0])
+    s = _run(lib, SQRT, x)
+    with np.errstate(invalid="ignore"):
+        ref = np.sqrt(x)
+    np.testing.assert_array_equal(s[:3], ref[:3])
+    assert np.isnan(s[3]) and np.isnan(s[4])  # libm's NaN (its payload may differ)
+    np.testing.assert_array_equal(s[5:], ref[5:])
+
+
+def test_atan2_within_085_ulp(lib):
+    rng = np.random.default_rng(0)
+    n = 2_000_000
+    y = np.r_[rng.uniform(-1, 1, n), rng.normal(size=n) * 10.0 ** rng.uniform(-8, 8, n)]
+    x = np.r_[rng.uniform(-1, 1, n), rng.normal(size=n) * 10.0 ** rng.uniform(-8, 8, n)]
+    y, x = y.astype(np.float32), x.astype(np.float32)
+    r = _run(lib, ATAN2, y, x).astype(np.float64)
+    ref = np.arctan2(y.astype(np.float64), x.astype(np.float64))
+    d = np.abs(r - ref)
+    assert (d / _ulp(ref)).max() < 0.85  # measured 0.84
+    assert (d - 0.5 * _ulp(ref)).max() < 2e-8  # rounding + 1.6e-8 rad (Q29 and pi/2 rounding)
+
+
+def test_atan2_specials_are_libm(lib):
+    y = np.float32([0.0, -0.0, 0.0, -0.0, 1.0, -1.0, np.inf, np.nan, 1.0])
+    x = np.float32([1.0, 1.0, -1.0, -1.0, 0.0, 0.0, np.inf, 1.0, np.nan])
+    r = _run(lib, ATAN2, y, x)
+    np.testing.assert_array_equal(r, np.arctan2(y, x))
+
+
+def test_asin_within_15_ulp(lib):
+    rng = np.random.default_rng(1)
+    s = np.r_[
+        rng.uniform(-1, 1, 2_000_000), 1 - rng.uniform(0, 1e-3, 500_000), [1.0, -1.0, 0.0, 0.5]
+    ].astype(np.float32)
+    r = _run(lib, ASIN, s).astype(np.float64)
+    ref = np.arcsin(s.astype(np.float64))
+    assert (np.abs(r - ref) / _ulp(ref)).max() < 1.5  # measured 1.45
+    assert np.isnan(_run(lib, ASIN, [1.5])[0])
+
+
+@pytest.mark.parametrize("fn,f", [(SIN, np.sin), (COS, np.cos)])
+def test_sincos_within_half_ulp_plus_25e9(lib, fn, f):
+    rng = np.random.default_rng(2)
+    x = np.r_[rng.uniform(-2.2, 2.2, 2_000_000), 10.0 ** rng.uniform(-8, 0, 200_000)]
+    x = x.astype(np.float32)
+    r = _run(lib, fn, x).astype(np.float64)
+    ref = f(x.astype(np.float64))
+    d = np.abs(r - ref) - 0.5 * _ulp(ref)
+    assert d.max() < 2.5e-9  # measured 1.8e-9 (sin), 2.1e-9 (cos)
