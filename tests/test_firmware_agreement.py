@@ -79,7 +79,8 @@ def test_quaternion_functions_match_rotations(lib):
         np.testing.assert_allclose(out9.reshape(3, 3), R.quat_to_dcm(a[i]), atol=8 * EPS32)
         lib.ql_quat_to_euler(fw.ptr(fa), fw.ptr(out3))
         e = R.quat_to_euler(a[i])
-        # atan2f/asinf are correctly rounded to ~1 ulp, arguments carry ~4 eps; asin near
+        # the core's fixed-point atan2/asin are within 1.5 ulp (core/fastmath, measured by
+        # test_firmware_fastmath.py), arguments carry ~4 eps; asin near
         # +-pi/2 amplifies by 1/cos(pitch): skip the 1% of cases within 0.05 rad of it
         if abs(abs(e[1]) - math.pi / 2) > 0.05:
             d = np.angle(np.exp(1j * (out3 - e)))  # wrap the roll/yaw difference at +-pi
@@ -508,7 +509,7 @@ def test_thesis_controller_chain_matches_controller_tick(lib, preset, structure)
         )
         == 1
     )
-    # Torque (N m, |.| <= torque limit): P, I, D in float32 from Euler angles whose atan2f
+    # Torque (N m, |.| <= torque limit): P, I, D in float32 from Euler angles whose atan2
     # error is ~2e-7 rad; the integral's running sum adds ~n eps ilim.  Bound 2e-5 N m.
     np.testing.assert_allclose(cmd_c[:, 1:4], cmd_py[:, 1:4], atol=2e-5)
     # Thrust (N): tilt division and cap, ~4 eps relative.

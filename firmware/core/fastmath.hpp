@@ -1,4 +1,4 @@
-// Square root, inverse square root, atan2 and asin for a core without an FPU.
+// Square root, inverse square root, atan2, asin, sin/cos and rounding for a core without an FPU.
 //
 // On the Due's Cortex-M3 every float operation is a soft-float library call (an add ~40
 // instructions, a multiply ~30, a divide ~150), and newlib's sqrtf (bit by bit, ~310
@@ -6,17 +6,18 @@
 // does have a single-cycle 32x32 -> 64-bit integer multiply, a hardware divide and CLZ, so
 // these functions take the float apart, do the arithmetic on the integer mantissa in fixed
 // point, and assemble a float again.  Inputs and outputs stay float32; the algorithms that
-// call them are unchanged.  Derivations and error bounds: docs/firmware.md "Cortex-M3
-// numbers"; the bounds are checked by tests/test_firmware_fastmath.py (the shim's
-// ql_fastmath_check sweeps every float32 mantissa at both exponent parities for the
-// square roots, and millions of atan2/asin arguments against a float64 reference).
+// call them are unchanged.  Derivations and measured errors: docs/firmware.md "Cortex-M3
+// numbers"; the bounds are checked by tests/test_firmware_fastmath.py (through the shim's
+// ql_fastmath_run: every float32 mantissa at both exponent parities for the square roots,
+// millions of arguments for the others, against float64).
 //
-//   fastSqrt(x)     correctly rounded: bit-identical to IEEE sqrtf for every x
-//   fastInvSqrt(x)  1/sqrt(x) within 0.51 ulp (1.0f / sqrtf(x) is within ~1 ulp)
-//   fastAtan2(y,x)  within 0.5 ulp + 5e-9 rad of the exact atan2 (the ulp of the result);
-//                   (y, x) near the origin keeps full relative precision
-//   fastAsin(s)     atan2(s, sqrt(1 - s^2)): within 1.5 ulp of asin(s)
-//   fastSinCos(x)   both within 0.5 ulp + 2e-9 for |x| < 2
+//   fastSqrt(x)      correctly rounded: bit-identical to IEEE sqrtf for every x
+//   fastInvSqrt(x)   1/sqrt(x) within 0.53 ulp (1.0f / sqrtf(x): up to 1.5 ulp)
+//   fastAtan2(y, x)  within 0.84 ulp, and 0.5 ulp + 1.6e-8 rad, of the exact atan2; the
+//                    direct octant (|y| <= |x|, x > 0) keeps a small angle's relative precision
+//   fastAsin(s)      atan2(s, sqrt(1 - s^2)): within 1.5 ulp of asin(s)
+//   fastSinCos(x)    both within 0.5 ulp + 2.1e-9 for |x| < 2
+//   roundHalfUp(v)   floor(v + 1/2), exact
 //
 // Zeros, subnormals, infinities and NaN take the libm function (or give the same result
 // it does), so the special-value behaviour is exactly libm's.
@@ -31,7 +32,7 @@ Real fastInvSqrt(Real x);
 Real fastAtan2(Real y, Real x);
 Real fastAsin(Real s);
 /// sin and cos of x at once; |x| < 2 (half-angles of attitudes) in fixed point, within
-/// 2e-9 absolute (sin keeps its relative precision near 0); libm beyond.
+/// 0.5 ulp + 2.1e-9 (sin keeps its relative precision near 0); libm beyond.
 void fastSinCos(Real x, Real& s, Real& c);
 
 /// floor(v + 1/2) for 0 <= v < 2^32, computed exactly on the bits (0 for v < 1/2,
