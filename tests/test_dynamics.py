@@ -14,7 +14,7 @@ from quadlab.dynamics.coefficients import derive, tf2_discretization
 from quadlab.dynamics.motor import bldc_acceleration, steady_speed, voltage_for_speed
 from quadlab.dynamics.rigid_body import state_derivative
 from quadlab.rotations import quat_from_euler, quat_to_dcm
-from quadlab.sim.kernel import NAUX, physics_step, workspace
+from quadlab.sim.kernel import NAUX, physics_step
 
 
 def _ideal(af):
@@ -34,10 +34,10 @@ def _x0(w=0.0, euler=(0, 0, 0), omega=(0, 0, 0), vel=(0, 0, 0)):
 def _run(c, x, pwm, n, f=None, m=None):
     f = np.zeros(3) if f is None else np.asarray(f, float)
     m = np.zeros(3) if m is None else np.asarray(m, float)
-    ws, aux = workspace(), np.zeros(NAUX)
+    aux = np.zeros(NAUX)
     pwm = np.asarray(pwm, float)
     for _ in range(n):
-        physics_step(c, x, pwm, f, m, aux, ws)
+        physics_step(c, x, pwm, f, m, aux)
     return x
 
 
@@ -93,10 +93,10 @@ def _torque_free(af, omega0, seconds, dt=1e-3):
     c = derive(_ideal(af), dt)
     x = _x0(omega=omega0)
     xs = [x.copy()]
-    ws, aux = workspace(), np.zeros(NAUX)
+    aux = np.zeros(NAUX)
     pwm, z = np.full(4, 1000.0), np.zeros(3)
     for _ in range(int(round(seconds / dt))):
-        physics_step(c, x, pwm, z, z, aux, ws)
+        physics_step(c, x, pwm, z, z, aux)
         xs.append(x.copy())
     return np.array(xs), c
 

@@ -15,9 +15,10 @@ def test_hot_kernels_run_without_the_refcount_runtime():
     from quadlab.dynamics.motor import motor_advance
     from quadlab.dynamics.rigid_body import rigid_body_derivative
 
-    for fn in (K.physics_step, rigid_body_derivative, motor_advance, controller_tick):
+    for fn in (K.physics_step, rigid_body_derivative, motor_advance, controller_tick, K.control_tick,
+               K.run_vehicle):
         assert fn.targetoptions.get("_nrt") is False, fn
-    assert K.run_vehicle.targetoptions.get("_nrt", True) is not False  # it allocates a workspace
+    assert K._run_block.targetoptions.get("_nrt", True) is not False  # it allocates the block's arrays
 
 
 def test_a_kernel_that_allocates_fails_loudly():

@@ -20,7 +20,9 @@ import os
 from pathlib import Path
 
 import numba
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 
 def _configure_cache() -> None:
@@ -44,7 +46,7 @@ def _configure_cache() -> None:
 
 _configure_cache()
 
-__all__ = ["kernel", "parallel_kernel"]
+__all__ = ["kernel", "parallel_kernel", "sqrt", "column"]
 
 
 def kernel(fn=None, *, inline: bool = False, allocates: bool = False):
@@ -69,3 +71,68 @@ def kernel(fn=None, *, inline: bool = False, allocates: bool = False):
 def parallel_kernel(fn):
     """``@parallel_kernel``: like :func:`kernel`, with ``prange`` parallel loops."""
     return njit(cache=True, error_model="numpy", parallel=True)(fn)
+
+
+@intrinsic
+def sqrt(typingctx, x):
+    """IEEE square root of a float64 inside kernels, as the ``llvm.sqrt`` intrinsic.
+
+    ``math.sqrt`` compiles to a call of the C library's ``sqrt`` (which may set
+    ``errno`` for a negative argument), and a loop containing that call cannot be
+    vectorised; the intrinsic gives the same correctly rounded result (NaN for x < 0)
+    with no side effect, so the batch's loop over vehicles compiles to SIMD code.
+    """
+    if not isinstance(x, (types.Float, types.Integer)):
+        return None
+    sig = types.float64(x)
+
+    def codegen(context, builder, signature, args):
+        (v,) = args
+        v = context.cast(builder, v, signature.args[0], types.float64)
+        fn = builder.module.declare_intrinsic("llvm.sqrt", [ir.DoubleType()])
+        return builder.call(fn, [v])
+
+    return sig, codegen
+
+
+@intrinsic
+def column(typingctx, a, v, r0, n, width):
+    """``a[r0:r0 + n, v]`` of a C-ordered ``(rows, width)`` array as a 1-D view, with no
+    bounds or slice logic; ``width`` is a compile-time constant.
+
+    This is what lets the batch's loop over the vehicles of a block compile to SIMD code.
+    numba's own slicing normalises the slice and wraps negative indices with branches on
+    the array's shape, and its strides are run-time values; with the row stride a
+    constant (``width`` elements) every access is ``base + constant + 8·v``, so LLVM sees
+    that different vehicles' columns never overlap and needs no run-time alias checks.
+    The caller guarantees ``a.shape[1] == width``, ``0 <= v < width`` and
+    ``r0 + n <= a.shape[0]``.
+    """
+    if not (isinstance(a, types.Array) and a.ndim == 2 and a.layout == "C"
+            and all(isinstance(t, types.Integer) for t in (v, r0, n))
+            and isinstance(width, types.IntegerLiteral)):
+        return None
+    out = types.Array(a.dtype, 1, "A", readonly=not a.mutable)
+    sig = out(a, v, r0, n, width)
+    w = int(width.literal_value)
+
+    def codegen(context, builder, signature, args):
+        from numba.core import cgutils
+        from numba.core.imputils import impl_ret_borrowed
+        from numba.np.arrayobj import make_array, populate_array
+
+        arr = make_array(signature.args[0])(context, builder, args[0])
+        iv, ir0, inn = (context.cast(builder, x, t, types.intp)
+                         for x, t in zip(args[1:4], signature.args[1:4], strict=True))
+        intp = context.get_value_type(types.intp)
+        offset = builder.add(builder.mul(ir0, ir.Constant(intp, w)), iv)
+        data = builder.gep(arr.data, [offset], inbounds=True)
+        res = make_array(signature.return_type)(context, builder)
+        row = ir.Constant(intp, w * context.get_abi_sizeof(context.get_data_type(a.dtype)))  # bytes
+        populate_array(res, data=data, shape=cgutils.pack_array(builder, [inn]),
+                       strides=cgutils.pack_array(builder, [row]),
+                       itemsize=arr.itemsize, meminfo=arr.meminfo, parent=arr.parent)
+        # a view borrows the array's memory: with the refcount runtime on, take a reference
+        return impl_ret_borrowed(context, builder, signature.return_type, res._getvalue())
+
+    return sig, codegen

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from quadlab._jit import kernel
+from quadlab._jit import kernel, sqrt
 
 __all__ = [
     "quat_mul",
@@ -286,7 +286,7 @@ def quat_normalize_k(q, k=0):
     """Normalise ``q[k:k+4]`` in place; a zero quaternion becomes identity (never NaN)."""
     n2 = q[k] * q[k] + q[k + 1] * q[k + 1] + q[k + 2] * q[k + 2] + q[k + 3] * q[k + 3]
     if n2 > 0.0:
-        inv = 1.0 / math.sqrt(n2)
+        inv = 1.0 / sqrt(n2)
         q[k] *= inv
         q[k + 1] *= inv
         q[k + 2] *= inv

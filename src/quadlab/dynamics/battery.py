@@ -12,14 +12,12 @@ draws ``duty_i·i_i`` from the pack.  For the bldc motor the currents are linear
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from quadlab._jit import kernel
+from quadlab._jit import kernel, sqrt
 from quadlab.dynamics import layout as L
 
-__all__ = ["ocv_cell", "soc_of", "terminal_voltage", "battery_update", "soc_at_cell_voltage"]
+__all__ = ["ocv_cell", "soc_of", "terminal_voltage", "loaded_voltage", "battery_update", "soc_at_cell_voltage"]
 
 
 @kernel(inline=True)
@@ -52,46 +50,54 @@ def terminal_voltage(c, x, duty, w, wd):
     Solves the pack/motor coupling in closed form (bldc: currents linear in V;
     tf2: power-balance quadratic).
     """
+    return loaded_voltage(c, ocv_cell(c, soc_of(c, x[L.BQ])), x[L.BVRC], duty, w, wd)
+
+
+@kernel(inline=True)
+def loaded_voltage(c, v_ocv_cell, v_rc, duty, w, wd):
+    """:func:`terminal_voltage` given the open-circuit cell voltage ``v_ocv_cell`` (V) and
+    the RC-branch voltage ``v_rc`` (V).
+
+    (The table lookup is the one data-dependent memory access of the physics step; the
+    batch does it in a pass of its own so that the rest vectorises across vehicles.)
+    """
     if c[L.C_BATT_MODEL] != 0.0:
         vb = c[L.C_CELLS] * c[L.C_NOMINAL]
         return vb, _pack_current(c, vb, duty, w, wd)
-    e = c[L.C_CELLS] * ocv_cell(c, soc_of(c, x[L.BQ])) - x[L.BVRC]
+    e = c[L.C_CELLS] * v_ocv_cell - v_rc
     r0 = c[L.C_R0]
     iav = c[L.C_AVIONICS]
     if c[L.C_MOTOR_MODEL] == 0.0:
-        s2 = 0.0
-        s1 = 0.0
-        for i in range(4):
-            s2 += duty[i] * duty[i]
-            s1 += duty[i] * w[i]
+        s2 = duty[0] * duty[0] + duty[1] * duty[1] + duty[2] * duty[2] + duty[3] * duty[3]
+        s1 = duty[0] * w[0] + duty[1] * w[1] + duty[2] * w[2] + duty[3] * w[3]
         g = c[L.C_INV_RM]
         vb = (e - r0 * (iav - c[L.C_KE] * s1 * g)) / (1.0 + r0 * s2 * g)
     else:
-        p = 0.0
-        for i in range(4):
-            p += max(0.0, (c[L.C_D] * w[i] * w[i] + c[L.C_JR] * wd[i]) * w[i])
-        p *= c[L.C_INV_EFF]
+        p = _shaft_power(c, w, wd) * c[L.C_INV_EFF]
         # vb = e - r0 (p / vb + iav)  ->  vb^2 - (e - r0 iav) vb + r0 p = 0
         ee = e - r0 * iav
         disc = ee * ee - 4.0 * r0 * p
-        vb = 0.5 * (ee + math.sqrt(disc)) if disc > 0.0 else 0.5 * ee
+        vb = 0.5 * (ee + sqrt(disc)) if disc > 0.0 else 0.5 * ee
     vb = max(0.0, vb)
     return vb, _pack_current(c, vb, duty, w, wd)
 
 
 @kernel(inline=True)
+def _shaft_power(c, w, wd):
+    """tf2: the four rotors' shaft power ``Σ max(0, (d ω² + J_r ω̇) ω)``, W."""
+    d, jr = c[L.C_D], c[L.C_JR]
+    return (max(0.0, (d * w[0] * w[0] + jr * wd[0]) * w[0]) + max(0.0, (d * w[1] * w[1] + jr * wd[1]) * w[1])
+            + max(0.0, (d * w[2] * w[2] + jr * wd[2]) * w[2]) + max(0.0, (d * w[3] * w[3] + jr * wd[3]) * w[3]))
+
+
+@kernel(inline=True)
 def _pack_current(c, vb, duty, w, wd):
-    i = c[L.C_AVIONICS]
     if c[L.C_MOTOR_MODEL] == 0.0:
-        g = c[L.C_INV_RM]
-        for k in range(4):
-            i += duty[k] * (duty[k] * vb - c[L.C_KE] * w[k]) * g
-    else:
-        p = 0.0
-        for k in range(4):
-            p += max(0.0, (c[L.C_D] * w[k] * w[k] + c[L.C_JR] * wd[k]) * w[k])
-        i += p * c[L.C_INV_EFF] / max(vb, 0.1)
-    return i
+        ke = c[L.C_KE]
+        return c[L.C_AVIONICS] + c[L.C_INV_RM] * (
+            duty[0] * (duty[0] * vb - ke * w[0]) + duty[1] * (duty[1] * vb - ke * w[1])
+            + duty[2] * (duty[2] * vb - ke * w[2]) + duty[3] * (duty[3] * vb - ke * w[3]))
+    return c[L.C_AVIONICS] + _shaft_power(c, w, wd) * c[L.C_INV_EFF] / max(vb, 0.1)
 
 
 @kernel(inline=True)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 
-from quadlab._jit import kernel
+from quadlab._jit import kernel, sqrt
 from quadlab.dynamics import layout as L
 
 __all__ = [
@@ -57,8 +57,8 @@ def _bldc_rk4(c, w, v, h):
 
 
 @kernel(inline=True)
-def _bldc_exact(c, w0, v, dt, i, w_half, w_full):
-    """Exact speeds after dt/2 and dt at constant voltage (writes index ``i``).
+def _bldc_exact(c, w0, v, dt):
+    """Exact speeds ``(ω(t + dt/2), ω(t + dt))`` at constant voltage ``v``.
 
     With ``ω > 0`` the bldc equation is a Riccati equation with constant coefficients,
     ``ω̇ = A − Bω − Dω² = −D(ω − ω₁)(ω − ω₂)``, whose solution is
@@ -71,15 +71,12 @@ def _bldc_exact(c, w0, v, dt, i, w_half, w_full):
     b = c[L.C_MB]
     d = c[L.C_MD]
     if w0 <= 0.0 and a <= 0.0:
-        w_half[i] = 0.0
-        w_full[i] = 0.0
-        return
+        return 0.0, 0.0
     disc = b * b + 4.0 * a * d
     if disc <= 0.0:
-        w_half[i] = _bldc_rk4(c, w0, v, 0.5 * dt)
-        w_full[i] = _bldc_rk4(c, w_half[i], v, 0.5 * dt)
-        return
-    sq = math.sqrt(disc)
+        wh = _bldc_rk4(c, w0, v, 0.5 * dt)
+        return wh, _bldc_rk4(c, wh, v, 0.5 * dt)
+    sq = sqrt(disc)
     inv2d = 0.5 / d
     w1 = (sq - b) * inv2d
     w2 = (-sq - b) * inv2d
@@ -87,37 +84,52 @@ def _bldc_exact(c, w0, v, dt, i, w_half, w_full):
     eh = math.exp(-0.5 * sq * dt)  # λ = D (ω₁ − ω₂) = sqrt(disc)
     uh = u0 * eh
     uf = uh * eh
-    w_half[i] = max(0.0, (w1 - w2 * uh) / (1.0 - uh))
-    w_full[i] = max(0.0, (w1 - w2 * uf) / (1.0 - uf))
+    return max(0.0, (w1 - w2 * uh) / (1.0 - uh)), max(0.0, (w1 - w2 * uf) / (1.0 - uf))
 
 
 @kernel(inline=True)
-def motor_advance(c, w0, wd0, v, w_half, wd_half, w_full, wd_full):
+def _motor_one(c, w0, wd0, v, dt):
+    """One motor over a physics step: ``(ω̇(t), ω(t+dt/2), ω̇(t+dt/2), ω(t+dt), ω̇(t+dt))``."""
+    if c[L.C_MOTOR_MODEL] == 0.0:
+        wh, wf = _bldc_exact(c, w0, v, dt)
+        return (bldc_acceleration(c, w0, v), wh, bldc_acceleration(c, wh, v), wf,
+                bldc_acceleration(c, wf, v))
+    # tf2: x(t + h) = Phi(h) x(t) + Gamma(h) v, state x = (w, w')
+    ph, gh, pf, gf = L.C_PHI_H, L.C_GAM_H, L.C_PHI_F, L.C_GAM_F
+    return (wd0,
+            c[ph] * w0 + c[ph + 1] * wd0 + c[gh] * v,
+            c[ph + 2] * w0 + c[ph + 3] * wd0 + c[gh + 1] * v,
+            c[pf] * w0 + c[pf + 1] * wd0 + c[gf] * v,
+            c[pf + 2] * w0 + c[pf + 3] * wd0 + c[gf + 1] * v)
+
+
+@kernel(inline=True)
+def motor_advance(c, w0, wd0, v):
     """Advance four motors by dt/2 and dt under constant voltages ``v`` (4, V).
 
-    Writes rotor speeds and accelerations at ``t + dt/2`` and ``t + dt``.  ``wd0`` is
-    read for tf2 (its second state) and overwritten with the bldc acceleration at t.
-    Both models are advanced exactly (bldc: closed-form Riccati solution; tf2: matrix
-    exponential), so the rigid body's RK4 sees the true rotor speeds at its stages.
+    Parameters
+    ----------
+    c : ndarray (NC,)
+    w0, wd0 : tuple or array of 4 floats
+        Rotor speeds (rad/s) and accelerations (rad/s²) at t (``wd0`` is the tf2 model's
+        second state; the bldc model derives it).
+    v : tuple or array of 4 floats
+        Motor voltages, V.
+
+    Returns
+    -------
+    wd0, w_half, wd_half, w_full, wd_full : tuples of 4 floats
+        The accelerations at t, and speeds and accelerations at ``t + dt/2`` and ``t + dt``.
+        Both models are advanced exactly (bldc: closed-form Riccati solution; tf2: matrix
+        exponential), so the rigid body's RK4 sees the true rotor speeds at its stages.
     """
     dt = c[L.C_DT]
-    if c[L.C_MOTOR_MODEL] == 0.0:
-        for i in range(4):
-            wd0[i] = bldc_acceleration(c, w0[i], v[i])
-            _bldc_exact(c, w0[i], v[i], dt, i, w_half, w_full)
-            wd_half[i] = bldc_acceleration(c, w_half[i], v[i])
-            wd_full[i] = bldc_acceleration(c, w_full[i], v[i])
-    else:
-        ph = c[L.C_PHI_H : L.C_PHI_H + 4]
-        gh = c[L.C_GAM_H : L.C_GAM_H + 2]
-        pf = c[L.C_PHI_F : L.C_PHI_F + 4]
-        gf = c[L.C_GAM_F : L.C_GAM_F + 2]
-        for i in range(4):
-            a, b = w0[i], wd0[i]
-            w_half[i] = ph[0] * a + ph[1] * b + gh[0] * v[i]
-            wd_half[i] = ph[2] * a + ph[3] * b + gh[1] * v[i]
-            w_full[i] = pf[0] * a + pf[1] * b + gf[0] * v[i]
-            wd_full[i] = pf[2] * a + pf[3] * b + gf[1] * v[i]
+    m0 = _motor_one(c, w0[0], wd0[0], v[0], dt)
+    m1 = _motor_one(c, w0[1], wd0[1], v[1], dt)
+    m2 = _motor_one(c, w0[2], wd0[2], v[2], dt)
+    m3 = _motor_one(c, w0[3], wd0[3], v[3], dt)
+    return ((m0[0], m1[0], m2[0], m3[0]), (m0[1], m1[1], m2[1], m3[1]), (m0[2], m1[2], m2[2], m3[2]),
+            (m0[3], m1[3], m2[3], m3[3]), (m0[4], m1[4], m2[4], m3[4]))
 
 
 @kernel
@@ -147,17 +159,19 @@ def voltage_for_speed(c, w):
 
 
 @kernel(inline=True)
-def motor_currents(c, w, wd, v, out):
-    """Motor currents (A) at speeds ``w``, accelerations ``wd`` and voltages ``v``.
+def motor_currents(c, w, wd, v):
+    """Motor currents (A, a 4-tuple) at speeds ``w``, accelerations ``wd``, voltages ``v``.
 
     bldc: ``(V − K_e ω)/R``.  tf2 (no electrical model of its own): shaft power
     ``(d ω² + J_r ω̇)·ω`` over ``efficiency·V``.
     """
+    return (_motor_current(c, w[0], wd[0], v[0]), _motor_current(c, w[1], wd[1], v[1]),
+            _motor_current(c, w[2], wd[2], v[2]), _motor_current(c, w[3], wd[3], v[3]))
+
+
+@kernel(inline=True)
+def _motor_current(c, w, wd, v):
     if c[L.C_MOTOR_MODEL] == 0.0:
-        g = c[L.C_INV_RM]
-        for i in range(4):
-            out[i] = (v[i] - c[L.C_KE] * w[i]) * g
-    else:
-        for i in range(4):
-            shaft = (c[L.C_D] * w[i] * w[i] + c[L.C_JR] * wd[i]) * w[i]
-            out[i] = shaft / (c[L.C_EFF] * v[i]) if v[i] > 0.1 else 0.0
+        return (v - c[L.C_KE] * w) * c[L.C_INV_RM]
+    shaft = (c[L.C_D] * w * w + c[L.C_JR] * wd) * w
+    return shaft / (c[L.C_EFF] * v) if v > 0.1 else 0.0

@@ -17,42 +17,160 @@ entry point with python-control's ``f(t, x, u, params)`` contract.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import prange
 
-from quadlab._jit import kernel, parallel_kernel
+from quadlab._jit import kernel, parallel_kernel, sqrt
 from quadlab.dynamics import layout as L
 
-__all__ = ["rigid_body_derivative", "state_derivative", "rotor_wrench"]
+__all__ = ["body_rates", "body_state", "store_body", "rk4_stage", "rk4_combine", "rigid_body_derivative",
+           "state_derivative", "rotor_wrench"]
+
+
+@kernel(inline=True)
+def _rotor(c, i, w):
+    """Thrust (N, up) and the moments ``r_i × [0, 0, −f]`` and ``−s_i d ω²`` of rotor ``i``."""
+    u = w * w
+    f = c[L.C_B] * c[L.C_THRUST_SCALE + i] * u
+    return f, -c[L.C_RY + i] * f, c[L.C_RX + i] * f, -c[L.C_SPIN + i] * c[L.C_D] * u
 
 
 @kernel(inline=True)
 def rotor_wrench(c, w):
     """Total thrust (N, up) and body moments (N·m) of rotor speeds ``w`` (4, rad/s).
 
-    Returns ``(T, tx, ty, tz)``: the allocation ``A·ω²`` of docs/algorithms.md.
+    Returns ``(T, tx, ty, tz)``: the allocation ``A·ω²`` of docs/algorithms.md.  (The four
+    rotors are written out rather than looped over: ``w`` may be a tuple, and constant
+    indices keep a loop over vehicles free of branches.)
     """
-    b = c[L.C_B]
-    d = c[L.C_D]
-    t = 0.0
-    tx = 0.0
-    ty = 0.0
-    tz = 0.0
-    for i in range(4):
-        u = w[i] * w[i]
-        f = b * c[L.C_THRUST_SCALE + i] * u
-        t += f
-        tx -= c[L.C_RY + i] * f
-        ty += c[L.C_RX + i] * f
-        tz -= c[L.C_SPIN + i] * d * u
-    return t, tx, ty, tz
+    f0, x0, y0, z0 = _rotor(c, 0, w[0])
+    f1, x1, y1, z1 = _rotor(c, 1, w[1])
+    f2, x2, y2, z2 = _rotor(c, 2, w[2])
+    f3, x3, y3, z3 = _rotor(c, 3, w[3])
+    return f0 + f1 + f2 + f3, x0 + x1 + x2 + x3, y0 + y1 + y2 + y3, z0 + z1 + z2 + z3
+
+
+@kernel(inline=True)
+def body_rates(c, s, w, wd, fe, me):
+    """``ṡ`` of the 13 rigid-body states: a pure function of values, no memory written.
+
+    Parameters
+    ----------
+    c : ndarray (NC,)
+        Coefficients.
+    s : tuple of 13 floats
+        Position, velocity (NED), ``q_nb`` [w, x, y, z], body rates (layout 0:13).
+    w, wd : tuple (or array) of 4 floats
+        Rotor speeds (rad/s) and accelerations (rad/s²) at this instant.
+    fe, me : tuple (or array) of 3 floats
+        External force in NED (N) and moment in FRD (N·m).
+
+    Returns
+    -------
+    tuple of 13 floats
+        ``ṡ``.  Written with values only (no arrays) so that a loop over vehicles calling
+        it compiles to SIMD code (:mod:`quadlab.sim.kernel`'s batch).
+    """
+    qw, qx, qy, qz = s[6], s[7], s[8], s[9]
+    p, q, r = s[10], s[11], s[12]
+    thrust, tx, ty, tz = rotor_wrench(c, w)
+
+    # Translational: thrust along -z_b rotated to NED is -T times R's third column.
+    r02 = 2.0 * (qx * qz + qw * qy)
+    r12 = 2.0 * (qy * qz - qw * qx)
+    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    inv_m = c[L.C_INV_MASS]
+    an = (-thrust * r02 - c[L.C_KFT] * s[3] + fe[0]) * inv_m
+    ae = (-thrust * r12 - c[L.C_KFT + 1] * s[4] + fe[1]) * inv_m
+    ad = (-thrust * r22 - c[L.C_KFT + 2] * s[5] + fe[2]) * inv_m + c[L.C_G]
+
+    # Attitude kinematics: q' = 1/2 q (x) [0, omega].
+    dqw = 0.5 * (-qx * p - qy * q - qz * r)
+    dqx = 0.5 * (qw * p + qy * r - qz * q)
+    dqy = 0.5 * (qw * q - qx * r + qz * p)
+    dqz = 0.5 * (qw * r + qx * q - qy * p)
+
+    # Rotational: rotor momentum h_r = J_r sum(s_i w_i) e_z and its rate.
+    jr = c[L.C_JR]
+    sp = L.C_SPIN
+    h = jr * (c[sp] * w[0] + c[sp + 1] * w[1] + c[sp + 2] * w[2] + c[sp + 3] * w[3])
+    hd = jr * (c[sp] * wd[0] + c[sp + 1] * wd[1] + c[sp + 2] * wd[2] + c[sp + 3] * wd[3])
+    j = L.C_J  # (indexing c directly: a slice would cost a view per call)
+    jw0 = c[j] * p + c[j + 1] * q + c[j + 2] * r
+    jw1 = c[j + 3] * p + c[j + 4] * q + c[j + 5] * r
+    jw2 = c[j + 6] * p + c[j + 7] * q + c[j + 8] * r + h  # total angular momentum, body frame
+    mx = tx - (q * jw2 - r * jw1) - c[L.C_KFA] * p * abs(p) + me[0]
+    my = ty - (r * jw0 - p * jw2) - c[L.C_KFA + 1] * q * abs(q) + me[1]
+    mz = tz - (p * jw1 - q * jw0) - hd - c[L.C_KFA + 2] * r * abs(r) + me[2]
+    mode = c[L.C_BENCH_MODE]
+    if mode != 0.0:  # on a bench: its friction, and the bifilar cords' twist-back
+        mx -= c[L.C_BENCH_FRIC] * p
+        my -= c[L.C_BENCH_FRIC + 1] * q
+        mz -= c[L.C_BENCH_FRIC + 2] * r
+        if mode == 3.0:  # k sin(yaw), with sin(atan2(y, x)) = y / |(x, y)| (no trig call)
+            ys = 2.0 * (qw * qz + qx * qy)
+            xs = 1.0 - 2.0 * (qy * qy + qz * qz)
+            hyp = sqrt(xs * xs + ys * ys)
+            mz -= c[L.C_BIFILAR_K] * (ys / hyp if hyp > 0.0 else 0.0)
+    ji = L.C_JINV
+    dp = c[ji] * mx + c[ji + 1] * my + c[ji + 2] * mz
+    dq = c[ji + 3] * mx + c[ji + 4] * my + c[ji + 5] * mz
+    dr = c[ji + 6] * mx + c[ji + 7] * my + c[ji + 8] * mz
+    vn, ve, vd = s[3], s[4], s[5]
+    if mode != 0.0:  # every bench holds the centre of mass still
+        vn = ve = vd = an = ae = ad = 0.0
+        if mode == 1.0:  # single-axis hinge: the bearing takes every other moment
+            if c[L.C_BENCH_AXIS] == 0.0:
+                dq = 0.0
+                dr = 0.0
+            else:
+                dp = 0.0
+                dr = 0.0
+    return (vn, ve, vd, an, ae, ad, dqw, dqx, dqy, dqz, dp, dq, dr)
+
+
+@kernel(inline=True)
+def body_state(x):
+    """The 13 rigid-body states of state array ``x`` as a tuple (see :func:`body_rates`)."""
+    return (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12])
+
+
+@kernel(inline=True)
+def store_body(x, s):
+    """Write the 13-tuple ``s`` into ``x[0:13]``."""
+    x[0], x[1], x[2], x[3], x[4], x[5], x[6] = s[0], s[1], s[2], s[3], s[4], s[5], s[6]
+    x[7], x[8], x[9], x[10], x[11], x[12] = s[7], s[8], s[9], s[10], s[11], s[12]
+
+
+@kernel(inline=True)
+def rk4_combine(s, h6, k1, k2, k3, k4):
+    """The RK4 update ``s + h/6·(k1 + 2 k2 + 2 k3 + k4)`` for 13-tuples (``h6 = h/6``)."""
+    return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            s[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            s[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            s[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            s[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+            s[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+            s[6] + h6 * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
+            s[7] + h6 * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7]),
+            s[8] + h6 * (k1[8] + 2.0 * k2[8] + 2.0 * k3[8] + k4[8]),
+            s[9] + h6 * (k1[9] + 2.0 * k2[9] + 2.0 * k3[9] + k4[9]),
+            s[10] + h6 * (k1[10] + 2.0 * k2[10] + 2.0 * k3[10] + k4[10]),
+            s[11] + h6 * (k1[11] + 2.0 * k2[11] + 2.0 * k3[11] + k4[11]),
+            s[12] + h6 * (k1[12] + 2.0 * k2[12] + 2.0 * k3[12] + k4[12]))
+
+
+@kernel(inline=True)
+def rk4_stage(s, h, k):
+    """``s + h·k`` for 13-tuples: the argument of an RK4 stage."""
+    return (s[0] + h * k[0], s[1] + h * k[1], s[2] + h * k[2], s[3] + h * k[3], s[4] + h * k[4],
+            s[5] + h * k[5], s[6] + h * k[6], s[7] + h * k[7], s[8] + h * k[8], s[9] + h * k[9],
+            s[10] + h * k[10], s[11] + h * k[11], s[12] + h * k[12])
 
 
 @kernel(inline=True)
 def rigid_body_derivative(x, w, wd, c, f_ext, m_ext, xd):
-    """Write ``ẋ`` of the 13 rigid-body states into ``xd[0:13]``.
+    """Write ``ẋ`` of the 13 rigid-body states into ``xd[0:13]`` (array form of :func:`body_rates`).
 
     Parameters
     ----------
@@ -69,66 +187,7 @@ def rigid_body_derivative(x, w, wd, c, f_ext, m_ext, xd):
     xd : ndarray (≥13,)
         Output.
     """
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    p, q, r = x[10], x[11], x[12]
-    thrust, tx, ty, tz = rotor_wrench(c, w)
-
-    # Translational: thrust along -z_b rotated to NED is -T times R's third column.
-    r02 = 2.0 * (qx * qz + qw * qy)
-    r12 = 2.0 * (qy * qz - qw * qx)
-    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
-    inv_m = c[L.C_INV_MASS]
-    xd[0] = x[3]
-    xd[1] = x[4]
-    xd[2] = x[5]
-    xd[3] = (-thrust * r02 - c[L.C_KFT] * x[3] + f_ext[0]) * inv_m
-    xd[4] = (-thrust * r12 - c[L.C_KFT + 1] * x[4] + f_ext[1]) * inv_m
-    xd[5] = (-thrust * r22 - c[L.C_KFT + 2] * x[5] + f_ext[2]) * inv_m + c[L.C_G]
-
-    # Attitude kinematics: q' = 1/2 q (x) [0, omega].
-    xd[6] = 0.5 * (-qx * p - qy * q - qz * r)
-    xd[7] = 0.5 * (qw * p + qy * r - qz * q)
-    xd[8] = 0.5 * (qw * q - qx * r + qz * p)
-    xd[9] = 0.5 * (qw * r + qx * q - qy * p)
-
-    # Rotational: rotor momentum h_r = J_r sum(s_i w_i) e_z and its rate.
-    jr = c[L.C_JR]
-    h = 0.0
-    hd = 0.0
-    for i in range(4):
-        h += c[L.C_SPIN + i] * w[i]
-        hd += c[L.C_SPIN + i] * wd[i]
-    h *= jr
-    hd *= jr
-    j = L.C_J  # (indexing c directly: a slice would cost a view per call)
-    jw0 = c[j] * p + c[j + 1] * q + c[j + 2] * r
-    jw1 = c[j + 3] * p + c[j + 4] * q + c[j + 5] * r
-    jw2 = c[j + 6] * p + c[j + 7] * q + c[j + 8] * r + h  # total angular momentum, body frame
-    mx = tx - (q * jw2 - r * jw1) - c[L.C_KFA] * p * abs(p) + m_ext[0]
-    my = ty - (r * jw0 - p * jw2) - c[L.C_KFA + 1] * q * abs(q) + m_ext[1]
-    mz = tz - (p * jw1 - q * jw0) - hd - c[L.C_KFA + 2] * r * abs(r) + m_ext[2]
-    mode = c[L.C_BENCH_MODE]
-    if mode != 0.0:  # on a bench: its friction, and the bifilar cords' twist-back
-        mx -= c[L.C_BENCH_FRIC] * p
-        my -= c[L.C_BENCH_FRIC + 1] * q
-        mz -= c[L.C_BENCH_FRIC + 2] * r
-        if mode == 3.0:
-            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            mz -= c[L.C_BIFILAR_K] * math.sin(yaw)
-    ji = L.C_JINV
-    xd[10] = c[ji] * mx + c[ji + 1] * my + c[ji + 2] * mz
-    xd[11] = c[ji + 3] * mx + c[ji + 4] * my + c[ji + 5] * mz
-    xd[12] = c[ji + 6] * mx + c[ji + 7] * my + c[ji + 8] * mz
-    if mode != 0.0:  # every bench holds the centre of mass still
-        for k in range(6):
-            xd[k] = 0.0
-        if mode == 1.0:  # single-axis hinge: the bearing takes every other moment
-            if c[L.C_BENCH_AXIS] == 0.0:
-                xd[11] = 0.0
-                xd[12] = 0.0
-            else:
-                xd[10] = 0.0
-                xd[12] = 0.0
+    store_body(xd, body_rates(c, body_state(x), w, wd, f_ext, m_ext))
 
 
 @parallel_kernel

@@ -124,14 +124,12 @@ def _motor_figure(thesis, f450, path: Path) -> Path:
         c = derive(af, dt)
         w0 = 800.0
         v1 = voltage_for_speed(c, 1000.0)
-        w = np.full(4, w0)
-        wd = np.zeros(4)
-        v = np.full(4, v1)
+        w = (w0,) * 4
+        wd = (0.0,) * 4
+        v = (v1,) * 4
         out = [w0]
-        wh, wdh, wf, wdf = (np.zeros(4) for _ in range(4))
         for _ in range(1000):
-            motor_advance(c, w, wd, v, wh, wdh, wf, wdf)
-            w, wd = wf.copy(), wdf.copy()
+            _, _, _, w, wd = motor_advance(c, w, wd, v)
             out.append(w[0])
         ax.plot(np.arange(len(out)) * dt * 1e3, out, style, label=f"{af.name} ({af.motor.model})")
     ax.set_xlabel("time [ms]")

@@ -14,18 +14,18 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from quadlab._jit import kernel, parallel_kernel
+from quadlab._jit import column, kernel, parallel_kernel
 from quadlab.control.attitude import controller_tick
 from quadlab.control.outer import outer_loop
 from quadlab.control.pid import wrap_pi
 from quadlab.dynamics import layout as L
-from quadlab.dynamics.battery import battery_update, soc_of, terminal_voltage
+from quadlab.dynamics.battery import battery_update, loaded_voltage, ocv_cell, soc_of
 from quadlab.dynamics.motor import motor_advance, motor_currents
-from quadlab.dynamics.rigid_body import rigid_body_derivative
+from quadlab.dynamics.rigid_body import body_rates, body_state, rk4_combine, rk4_stage, store_body
 from quadlab.rotations import quat_normalize_k, quat_to_euler_k
 
-__all__ = ["physics_step", "plant_step", "workspace", "run_vehicle", "run_batch", "LOG_CHANNELS", "NLOG", "NACC",
-           "ACC_NAMES", "NSCRATCH", "NAUX"]
+__all__ = ["physics_step", "physics_step_at", "plant_step", "control_tick", "run_vehicle", "run_batch",
+           "LOG_CHANNELS", "NLOG", "NACC", "ACC_NAMES", "NSCRATCH", "NAUX"]
 
 # (name, unit) of each logged column, in order.
 LOG_CHANNELS = (
@@ -59,59 +59,57 @@ _NO_MEAS = np.zeros((1, 7))
 NAUX = 8  # v_batt, i_batt, i_motor(4), spare(2)
 
 
-@kernel
-def physics_step(c, x, pwm, f_ext, m_ext, aux, ws):
+@kernel(inline=True)
+def physics_step(c, x, pwm, f_ext, m_ext, aux):
     """Advance state ``x`` (NX,) by one physics step ``c[C_DT]`` under ESC pulses ``pwm``.
 
-    ``ws`` is the :func:`workspace` tuple (allocated once per run, so the step allocates
-    nothing and creates no array views); ``aux`` receives the pack voltage and current and
-    the motor currents at the start of the step.
+    ``aux`` receives the pack voltage and current and the motor currents at the start of
+    the step.  Everything between reading ``x`` and writing it back is values, not arrays
+    (no workspace, no views): one vehicle's step stays in registers, and the batch's loop
+    over vehicles compiles to SIMD code (with the battery's table lookup done before it:
+    :func:`physics_step_at`).
     """
-    duty, vm, w0, wd0, wh, wdh, wf, wdf, k1, k2, k3, k4, xt, im = ws
+    physics_step_at(c, x, pwm, f_ext, m_ext, aux, ocv_cell(c, soc_of(c, x[L.BQ])))
+
+
+@kernel(inline=True)
+def physics_step_at(c, x, pwm, f_ext, m_ext, aux, v_ocv_cell):
+    """:func:`physics_step` given the open-circuit cell voltage at the start of the step."""
     dt = c[L.C_DT]
     # ESC: pulse -> duty cycle.
     lo = c[L.C_PWM_MIN]
     inv_span = 1.0 / (c[L.C_PWM_MAX] - lo)
-    for i in range(4):
-        duty[i] = min(1.0, max(0.0, (pwm[i] - lo) * inv_span))
-        w0[i] = x[13 + i]
-        wd0[i] = x[17 + i]
+    duty = (min(1.0, max(0.0, (pwm[0] - lo) * inv_span)), min(1.0, max(0.0, (pwm[1] - lo) * inv_span)),
+            min(1.0, max(0.0, (pwm[2] - lo) * inv_span)), min(1.0, max(0.0, (pwm[3] - lo) * inv_span)))
+    w0 = (x[13], x[14], x[15], x[16])
+    wd0 = (x[17], x[18], x[19], x[20])
     # Battery: loaded voltage with these duties (closed form), motor voltages.
-    vb, ib = terminal_voltage(c, x, duty, w0, wd0)
-    for i in range(4):
-        vm[i] = duty[i] * vb
+    vb, ib = loaded_voltage(c, v_ocv_cell, x[L.BVRC], duty, w0, wd0)
+    vm = (duty[0] * vb, duty[1] * vb, duty[2] * vb, duty[3] * vb)
     # Motors: exact to t + dt/2 and t + dt (a cascade upstream of the body).
-    motor_advance(c, w0, wd0, vm, wh, wdh, wf, wdf)
+    wd0, wh, wdh, wf, wdf = motor_advance(c, w0, wd0, vm)
     # Rigid body: classic RK4, the stages reading the rotor speeds at their own times.
-    rigid_body_derivative(x, w0, wd0, c, f_ext, m_ext, k1)
-    for j in range(13):
-        xt[j] = x[j] + 0.5 * dt * k1[j]
-    rigid_body_derivative(xt, wh, wdh, c, f_ext, m_ext, k2)
-    for j in range(13):
-        xt[j] = x[j] + 0.5 * dt * k2[j]
-    rigid_body_derivative(xt, wh, wdh, c, f_ext, m_ext, k3)
-    for j in range(13):
-        xt[j] = x[j] + dt * k3[j]
-    rigid_body_derivative(xt, wf, wdf, c, f_ext, m_ext, k4)
-    h6 = dt / 6.0
-    for j in range(13):
-        x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    fe = (f_ext[0], f_ext[1], f_ext[2])
+    me = (m_ext[0], m_ext[1], m_ext[2])
+    s0 = body_state(x)
+    k1 = body_rates(c, s0, w0, wd0, fe, me)
+    k2 = body_rates(c, rk4_stage(s0, 0.5 * dt, k1), wh, wdh, fe, me)
+    k3 = body_rates(c, rk4_stage(s0, 0.5 * dt, k2), wh, wdh, fe, me)
+    k4 = body_rates(c, rk4_stage(s0, dt, k3), wf, wdf, fe, me)
+    store_body(x, rk4_combine(s0, dt / 6.0, k1, k2, k3, k4))
     quat_normalize_k(x, 6)
-    for i in range(4):
-        x[13 + i] = wf[i]
-        x[17 + i] = wdf[i]
-    motor_currents(c, w0, wd0, vm, im)
+    x[13], x[14], x[15], x[16] = wf
+    x[17], x[18], x[19], x[20] = wdf
     aux[0] = vb
     aux[1] = ib
-    for i in range(4):
-        aux[2 + i] = im[i]
+    aux[2], aux[3], aux[4], aux[5] = motor_currents(c, w0, wd0, vm)
     battery_update(c, x, ib, dt)
 
 
 @parallel_kernel
 def _plant_step_batch(X, PWM, C, F, M, AUX):
     for v in prange(X.shape[0]):
-        physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v], workspace())
+        physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
 
 
 def plant_step(x, pwm, c, f_ext=None, m_ext=None):
@@ -146,21 +144,95 @@ def plant_step(x, pwm, c, f_ext=None, m_ext=None):
     AUX = np.zeros((n, NAUX))
     if n < 64:
         for v in range(n):
-            physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v], workspace())
+            physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
     else:
         _plant_step_batch(X, PWM, C, F, M, AUX)
     return AUX[0] if single else AUX
 
 
-@kernel(allocates=True)
-def workspace():
-    """Work arrays of :func:`physics_step` (allocated once per run)."""
-    return (np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4),
-            np.zeros(4), np.zeros(4), np.zeros(13), np.zeros(13), np.zeros(13), np.zeros(13),
-            np.zeros(L.NX), np.zeros(4))
+@kernel
+def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, aux, s, pwm, u_ext,
+                 meas, use_meas, onoise, outer):
+    """Everything of controller tick ``k`` before the physics: outer loops, attitude
+    controller, log row, running metrics; writes the pulses ``pwm`` (4) and the
+    disturbance ``u_ext`` (force NED, moment FRD: 6) held over the tick.
+
+    Arguments as in :func:`run_vehicle`; ``s`` is this vehicle's scratch (NSCRATCH,).
+    """
+    cmd = s[104:124]
+    ctl_scratch = s[130:154]
+    eul = cmd[11:14]  # the controller's measured Euler angles
+    spk = s[154:158]  # the attitude/thrust setpoint the controller gets this tick
+    # 0. outer loops (altitude, position) turn position setpoints into attitude ones.
+    if outer:
+        if use_meas:  # sensors -> filter: the outer loops read the sensor models too
+            outer_loop(cc, cs, x, meas[k, 0:4], sp[k], onoise[k], k, spk, True)
+        else:
+            outer_loop(cc, cs, x, x[6:10], sp[k], onoise[k], k, spk, False)
+    else:
+        for i in range(4):
+            spk[i] = sp[k, i]
+    # 1. controller, fed the measured state (truth here) and the pack voltage.
+    if use_meas:
+        controller_tick(cc, cn, cs, meas[k, 0:4], meas[k, 4:7], spk, aux[0], dt_ctrl, pwm, cmd,
+                        ctl_scratch)
+    else:
+        controller_tick(cc, cn, cs, x[6:10], x[10:13], spk, aux[0], dt_ctrl, pwm, cmd, ctl_scratch)
+    if use_meas:  # log and score the true attitude, not the estimate
+        quat_to_euler_k(x[6:10], eul)
+    # 2. log at the tick.
+    if log_every > 0 and k % log_every == 0:
+        row = log[k // log_every]
+        row[0] = k * dt_ctrl
+        # columns: t, pos3, vel3, q4 (1..10), euler (11..13), omega (14..16), ...
+        for j in range(10):
+            row[1 + j] = x[j]
+        row[11] = eul[0]
+        row[12] = eul[1]
+        row[13] = eul[2]
+        for j in range(3):
+            row[14 + j] = x[10 + j]
+        for i in range(4):
+            row[17 + i] = x[13 + i]
+            row[21 + i] = pwm[i]
+            row[25 + i] = spk[i]
+        for j in range(11):
+            row[29 + j] = cmd[j]
+        row[40] = aux[0]
+        row[41] = aux[1]
+        row[42] = soc_of(c, x[L.BQ])
+        for i in range(4):
+            row[43 + i] = aux[2 + i]
+        for j in range(3):
+            row[47 + j] = cmd[14 + j]
+            row[50 + j] = sp[k, 4 + j] if outer else np.nan
+    # 3. running metrics (rectangle rule at the controller rate), on the true attitude.
+    for a in range(3):
+        e = spk[a] - eul[a]
+        if a == 2:
+            e = wrap_pi(e)
+        acc[a] += abs(e) * dt_ctrl
+        acc[3 + a] += e * e * dt_ctrl
+        acc[6 + a] += abs(cmd[1 + a]) * dt_ctrl
+        acc[10 + a] = max(acc[10 + a], abs(e))
+    if cmd[8] + cmd[9] + cmd[10] > 0.0:
+        acc[9] += dt_ctrl
+    # 4. the disturbance, held over the tick like the pulses.
+    for j in range(6):
+        u_ext[j] = dist[k, j]
 
 
-@kernel(allocates=True)
+@kernel(inline=True)
+def _peak_current(peak, aux):
+    return max(peak, abs(aux[2]), abs(aux[3]), abs(aux[4]), abs(aux[5]))
+
+
+@kernel(inline=True)
+def _finite(x):
+    return np.isfinite(x[0]) and np.isfinite(x[6]) and np.isfinite(x[10])
+
+
+@kernel
 def run_vehicle(x, c, cc, cn, cs, sp, dist, k_start, k_stop, substeps, dt_ctrl,
                 log, log_every, acc, aux, s, meas, use_meas, onoise, outer):
     """Closed loop for one vehicle over controller ticks ``k_start..k_stop-1``.
@@ -202,98 +274,164 @@ def run_vehicle(x, c, cc, cn, cs, sp, dist, k_start, k_stop, substeps, dt_ctrl,
         attitude controller.  ``sp`` then has 7 columns.
     """
     pwm = s[100:104]
-    cmd = s[104:124]
-    f_ext = s[124:127]
-    m_ext = s[127:130]
-    ctl_scratch = s[130:154]
-    eul = cmd[11:14]  # the controller's measured Euler angles
-    ws = workspace()
-    spk = s[154:158]  # the attitude/thrust setpoint the controller gets this tick
+    u_ext = s[124:130]
     for k in range(k_start, k_stop):
-        # 0. outer loops (altitude, position) turn position setpoints into attitude ones.
-        if outer:
-            if use_meas:  # sensors -> filter: the outer loops read the sensor models too
-                outer_loop(cc, cs, x, meas[k, 0:4], sp[k], onoise[k], k, spk, True)
-            else:
-                outer_loop(cc, cs, x, x[6:10], sp[k], onoise[k], k, spk, False)
-        else:
-            for i in range(4):
-                spk[i] = sp[k, i]
-        # 1. controller, fed the measured state (truth here) and the pack voltage.
-        if use_meas:
-            controller_tick(cc, cn, cs, meas[k, 0:4], meas[k, 4:7], spk, aux[0], dt_ctrl, pwm, cmd,
-                            ctl_scratch)
-        else:
-            controller_tick(cc, cn, cs, x[6:10], x[10:13], spk, aux[0], dt_ctrl, pwm, cmd, ctl_scratch)
-        if use_meas:  # log and score the true attitude, not the estimate
-            quat_to_euler_k(x[6:10], eul)
-        # 2. log at the tick.
-        if log_every > 0 and k % log_every == 0:
-            row = log[k // log_every]
-            row[0] = k * dt_ctrl
-            # columns: t, pos3, vel3, q4 (1..10), euler (11..13), omega (14..16), ...
-            for j in range(10):
-                row[1 + j] = x[j]
-            row[11] = eul[0]
-            row[12] = eul[1]
-            row[13] = eul[2]
-            for j in range(3):
-                row[14 + j] = x[10 + j]
-            for i in range(4):
-                row[17 + i] = x[13 + i]
-                row[21 + i] = pwm[i]
-                row[25 + i] = spk[i]
-            for j in range(11):
-                row[29 + j] = cmd[j]
-            row[40] = aux[0]
-            row[41] = aux[1]
-            row[42] = soc_of(c, x[L.BQ])
-            for i in range(4):
-                row[43 + i] = aux[2 + i]
-            for j in range(3):
-                row[47 + j] = cmd[14 + j]
-                row[50 + j] = sp[k, 4 + j] if outer else np.nan
-        # 3. running metrics (rectangle rule at the controller rate), on the true attitude.
-        for a in range(3):
-            e = spk[a] - eul[a]
-            if a == 2:
-                e = wrap_pi(e)
-            acc[a] += abs(e) * dt_ctrl
-            acc[3 + a] += e * e * dt_ctrl
-            acc[6 + a] += abs(cmd[1 + a]) * dt_ctrl
-            acc[10 + a] = max(acc[10 + a], abs(e))
-        if cmd[8] + cmd[9] + cmd[10] > 0.0:
-            acc[9] += dt_ctrl
-        # 4. physics, zero-order hold on the pulses and the disturbance.
-        for j in range(3):
-            f_ext[j] = dist[k, j]
-            m_ext[j] = dist[k, 3 + j]
+        control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, aux, s, pwm, u_ext,
+                     meas, use_meas, onoise, outer)
+        # physics, zero-order hold on the pulses and the disturbance.
         for _ in range(substeps):
-            physics_step(c, x, pwm, f_ext, m_ext, aux, ws)
-            for i in range(4):
-                acc[14] = max(acc[14], abs(aux[2 + i]))
+            physics_step(c, x, pwm, u_ext[0:3], u_ext[3:6], aux)
+            acc[14] = _peak_current(acc[14], aux)
         acc[13] = x[L.BQ]
-        if not (np.isfinite(x[0]) and np.isfinite(x[6]) and np.isfinite(x[10])):
+        if not _finite(x):
             acc[15] = 1.0
             return k + 1
     return k_stop
 
 
+#: Vehicles per block of the batch: the physics of a block runs as one loop over its
+#: vehicles, compiled to SIMD code (4 doubles per AVX2 register).  A partial last block
+#: is padded with copies of one of its vehicles (stepped, never read back).
+BLOCK = 32
+
+# Rows of a block's array ``B`` (one column per vehicle): everything the SIMD loop reads
+# or writes lives in one C-ordered array with a constant row stride (BLOCK), see
+# :func:`quadlab._jit.column`.
+_R_X = 0                  # plant state (NX)
+_R_C = _R_X + L.NX        # true plant coefficients (NC)
+_R_AUX = _R_C + L.NC      # aux of the last physics step (NAUX)
+_R_PWM = _R_AUX + NAUX    # ESC pulses held over the tick (4)
+_R_F = _R_PWM + 4         # external force held over the tick (3)
+_R_M = _R_F + 3           # external moment held over the tick (3)
+_R_OCV = _R_M + 3         # open-circuit cell voltage at the step's start (1)
+_R_PEAK = _R_OCV + 1      # largest motor current so far (1)
+_R_ROWS = _R_PEAK + 1
+
+
+@kernel(inline=True)
+def _col(B, v, r0, n):
+    return column(B, v, r0, n, BLOCK)
+
+
+@kernel
+def _block_physics(B):
+    """One physics step of every vehicle of a block: the SIMD loop.
+
+    The battery's table lookup (a data-dependent gather) runs in a pass of its own; the
+    second loop is :func:`physics_step_at` on column views, nothing else."""
+    for v in range(BLOCK):
+        x = _col(B, v, _R_X, L.NX)
+        c = _col(B, v, _R_C, L.NC)
+        _col(B, v, _R_OCV, 1)[0] = ocv_cell(c, soc_of(c, x[L.BQ]))
+    for v in range(BLOCK):
+        aux = _col(B, v, _R_AUX, NAUX)
+        physics_step_at(_col(B, v, _R_C, L.NC), _col(B, v, _R_X, L.NX), _col(B, v, _R_PWM, 4),
+                        _col(B, v, _R_F, 3), _col(B, v, _R_M, 3), aux, _col(B, v, _R_OCV, 1)[0])
+        peak = _col(B, v, _R_PEAK, 1)
+        peak[0] = _peak_current(peak[0], aux)
+
+
+@kernel
+def _block_tick(B, C, CC, CN, CS, sp, DIST, shared, k, dt_ctrl, LOG, log_every, ACC, S, live, no_meas,
+                use_meas, onoise, outer):
+    """Controller tick ``k`` of every live vehicle of a block (:func:`control_tick`)."""
+    for v in range(len(live)):
+        if live[v]:
+            control_tick(_col(B, v, _R_X, L.NX), C[v], CC[v], CN[v], CS[v], sp, DIST[0] if shared else DIST[v],
+                         k, dt_ctrl, LOG[v], log_every, ACC[v], _col(B, v, _R_AUX, NAUX), S[v],
+                         _col(B, v, _R_PWM, 4), _col(B, v, _R_F, 6), no_meas, use_meas, onoise, outer)
+
+
+@kernel
+def _block_check(B, ACC, live):
+    """After a tick's physics: charge drawn, and which vehicles' states turned non-finite."""
+    for v in range(len(live)):
+        if live[v]:
+            ACC[v, 13] = B[_R_X + L.BQ, v]
+            if not _finite(_col(B, v, _R_X, L.NX)):
+                ACC[v, 15] = 1.0
+                live[v] = False
+
+
+@kernel(allocates=True)
+def _run_block(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
+               ACC, AUX, onoise, outer):
+    """A block of up to :data:`BLOCK` vehicles: per tick, each live vehicle's
+    :func:`control_tick`, then ``substeps`` physics steps of all of them at once.
+
+    The block's plant state, coefficients, pulses and aux are transposed into one array
+    (one row per quantity, one column per vehicle) so that consecutive vehicles are
+    consecutive in memory and the physics compiles to SIMD code across vehicles — the
+    same :func:`physics_step_at` as one vehicle's, on column views.
+    """
+    m = X.shape[0]
+    B = np.empty((_R_ROWS, BLOCK))
+    for v in range(BLOCK):
+        u = min(v, m - 1)  # padding: a copy of the last vehicle
+        for j in range(L.NX):
+            B[_R_X + j, v] = X[u, j]
+        for j in range(L.NC):
+            B[_R_C + j, v] = C[u, j]
+        for j in range(NAUX):
+            B[_R_AUX + j, v] = AUX[u, j]
+        for j in range(_R_PWM, _R_ROWS):
+            B[j, v] = 0.0
+        B[_R_PWM, v] = B[_R_PWM + 1, v] = B[_R_PWM + 2, v] = B[_R_PWM + 3, v] = C[u, L.C_PWM_MIN]
+        B[_R_PEAK, v] = ACC[u, 14]
+    S = np.zeros((m, NSCRATCH))
+    live = np.ones(m, dtype=np.bool_)
+    no_meas = np.zeros((1, 7))
+    use_meas = m < 0  # a runtime False: the same types as simulate()'s call of run_vehicle
+    for k in range(k_start, k_stop):
+        _block_tick(B, C, CC, CN, CS, sp, DIST, shared, k, dt_ctrl, LOG, log_every, ACC, S, live, no_meas,
+                    use_meas, onoise, outer)
+        for _ in range(substeps):
+            _block_physics(B)
+        _block_check(B, ACC, live)
+    for v in range(m):
+        ACC[v, 14] = B[_R_PEAK, v]
+        for j in range(L.NX):
+            X[v, j] = B[_R_X + j, v]
+        for j in range(NAUX):
+            AUX[v, j] = B[_R_AUX + j, v]
+
+
+@kernel(allocates=True)
+def _run_vehicles(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
+                  ACC, AUX, onoise, outer):
+    """A few vehicles, one after the other (:func:`run_vehicle`): a batch too small for a block."""
+    no_meas = np.zeros((1, 7))
+    use_meas = X.shape[0] < 0
+    s = np.zeros(NSCRATCH)
+    for v in range(X.shape[0]):
+        s[:] = 0.0
+        run_vehicle(X[v], C[v], CC[v], CN[v], CS[v], sp, DIST[0] if shared else DIST[v], k_start, k_stop,
+                    substeps, dt_ctrl, LOG[v], log_every, ACC[v], AUX[v], s, no_meas, use_meas, onoise, outer)
+
+
 @parallel_kernel
 def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
               ACC, AUX, onoise, outer):
-    """:func:`run_vehicle` for every row of the batch arrays, in parallel.
+    """:func:`run_vehicle` for every row of the batch arrays, in parallel blocks of
+    :data:`BLOCK` vehicles (:func:`_run_block`; a batch of fewer than ``BLOCK / 2``
+    vehicles runs them one by one instead).
 
     ``DIST`` is ``(1, n_ticks, 6)`` (shared) or ``(N, n_ticks, 6)`` (one per vehicle).
+    A vehicle whose state turns non-finite stops being controlled and scored (where
+    :func:`run_vehicle` returns); its (non-finite) state keeps being stepped with its block.
     """
     n = X.shape[0]
     shared = DIST.shape[0] == 1
-    # a writable array and a runtime flag: the types simulate() uses, so run_vehicle is
-    # compiled once (a module-level array would be typed read-only, a literal False const)
-    no_meas = np.zeros((1, 7))
-    use_meas = n < 0
-    for v in prange(n):
-        s = np.zeros(NSCRATCH)
-        run_vehicle(X[v], C[v], CC[v], CN[v], CS[v], sp, DIST[0] if shared else DIST[v], k_start,
-                    k_stop, substeps, dt_ctrl, LOG[v], log_every, ACC[v], AUX[v], s, no_meas, use_meas,
-                    onoise, outer)
+    small = n < BLOCK // 2
+    size = 1 if small else BLOCK
+    nblk = (n + size - 1) // size
+    for b in prange(nblk):
+        v0 = b * size
+        v1 = min(n, v0 + size)
+        dist = DIST if shared else DIST[v0:v1]
+        if small:
+            _run_vehicles(X[v0:v1], C[v0:v1], CC[v0:v1], CN[v0:v1], CS[v0:v1], sp, dist, shared, k_start, k_stop,
+                          substeps, dt_ctrl, LOG[v0:v1], log_every, ACC[v0:v1], AUX[v0:v1], onoise, outer)
+        else:
+            _run_block(X[v0:v1], C[v0:v1], CC[v0:v1], CN[v0:v1], CS[v0:v1], sp, dist, shared, k_start, k_stop,
+                       substeps, dt_ctrl, LOG[v0:v1], log_every, ACC[v0:v1], AUX[v0:v1], onoise, outer)

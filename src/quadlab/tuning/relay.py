@@ -176,7 +176,7 @@ def relay_experiment(
     sub = int(round(physics_hz / ctrl_hz))
     if sub < 1 or abs(sub * ctrl_hz - physics_hz) > 1e-6:
         raise ConfigError("relay: physics_hz must be an integer multiple of the controller rate")
-    from quadlab.sim.kernel import NAUX, physics_step, workspace
+    from quadlab.sim.kernel import NAUX, physics_step
 
     dt = 1.0 / physics_hz
     dtc = 1.0 / ctrl_hz
@@ -204,7 +204,6 @@ def relay_experiment(
     scratch = np.zeros(24)
     f_ext = np.zeros(3)
     m_ext = np.zeros(3)
-    ws = workspace()
     thrust = af.body.mass_kg * G0
     n = int(round(duration_s / dtc))
     rate = np.empty(n)
@@ -231,7 +230,7 @@ def relay_experiment(
         mix_k(ainv, thrust, tau[0], tau[1], tau[2], wmax * wmax, w_cmd, sat, scratch)
         esc_pulse(cn, w_cmd, aux[0], True, pwm)
         for _ in range(sub):
-            physics_step(c, x, pwm, f_ext, m_ext, aux, ws)
+            physics_step(c, x, pwm, f_ext, m_ext, aux)
         if not np.all(np.isfinite(x[:13])):
             raise ConfigError(f"relay: the {axis} experiment diverged (relay {h} N·m too large?)")
     t = np.arange(n) * dtc
