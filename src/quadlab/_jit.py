@@ -16,6 +16,7 @@ install loads in a second.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 from pathlib import Path
 
@@ -46,7 +47,7 @@ def _configure_cache() -> None:
 
 _configure_cache()
 
-__all__ = ["kernel", "parallel_kernel", "sqrt", "column"]
+__all__ = ["kernel", "parallel_kernel", "sqrt", "exp", "column"]
 
 
 def kernel(fn=None, *, inline: bool = False, allocates: bool = False):
@@ -136,3 +137,53 @@ def column(typingctx, a, v, r0, n, width):
         return impl_ret_borrowed(context, builder, signature.return_type, res._getvalue())
 
     return sig, codegen
+
+
+@intrinsic
+def _pow2(typingctx, n):
+    """``2**n`` for an integral float64 ``n`` in [-1022, 1023], built from its exponent bits."""
+    if not isinstance(n, types.Float):
+        return None
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        e = builder.add(builder.fptosi(args[0], i64), ir.Constant(i64, 1023))
+        return builder.bitcast(builder.shl(e, ir.Constant(i64, 52)), ir.DoubleType())
+
+    return types.float64(n), codegen
+
+
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that n·LN2_HI is exact (Cody–Waite)
+_LN2_LO = 1.90821492927058770002e-10
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def exp(z):
+    """``e**z`` (float64) in plain arithmetic, so that a loop calling it vectorises.
+
+    ``math.exp`` is a call into the C library, which LLVM can only issue lane by lane;
+    this is the textbook method instead: ``z = n·ln 2 + r`` with ``|r| ≤ ln 2 / 2``
+    (Cody–Waite split of ln 2), ``e**r`` by its Taylor series to degree 13 (truncation
+    below 5e-18 relative), times ``2**n`` from the exponent bits.  Within 2 ulp of
+    ``math.exp`` (tests/test_jit.py); ``z`` is clamped to [−708, 709], so results never
+    overflow and stay ≥ 3e−308 (no subnormals).  NaN stays NaN.
+    """
+    zc = min(709.0, max(-708.0, z))
+    n = math.floor(zc * _LOG2E + 0.5)
+    r = (zc - n * _LN2_HI) - n * _LN2_LO
+    p = 1.0 / 6227020800.0  # 1/13!
+    p = p * r + 1.0 / 479001600.0
+    p = p * r + 1.0 / 39916800.0
+    p = p * r + 1.0 / 3628800.0
+    p = p * r + 1.0 / 362880.0
+    p = p * r + 1.0 / 40320.0
+    p = p * r + 1.0 / 5040.0
+    p = p * r + 1.0 / 720.0
+    p = p * r + 1.0 / 120.0
+    p = p * r + 1.0 / 24.0
+    p = p * r + 1.0 / 6.0
+    p = p * r + 0.5
+    p = p * r + 1.0
+    p = p * r + 1.0
+    return p * _pow2(float(n)) if z == z else z

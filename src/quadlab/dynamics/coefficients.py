@@ -92,6 +92,7 @@ def derive(af: Airframe, dt: float, bench: Bench | None = None,
     c[L.C_PWM_MIN] = e.pwm_min_us
     c[L.C_PWM_MAX] = e.pwm_max_us
     c[L.C_PWM_IDLE] = e.pwm_idle_us
+    c[L.C_INV_PWM_SPAN] = 1.0 / (e.pwm_max_us - e.pwm_min_us)
     b = af.battery
     c[L.C_BATT_MODEL] = 0.0 if b.model == "lipo" else 1.0
     c[L.C_CELLS] = b.cells
@@ -121,6 +122,7 @@ def derive(af: Airframe, dt: float, bench: Bench | None = None,
     c[L.C_MB] = c[L.C_KE] ** 2 / (m.resistance_ohm * jr)
     c[L.C_MD] = r.torque_coeff_Nm_s2 / jr
     c[L.C_MF] = c[L.C_KE] * m.no_load_current_A / jr
+    c[L.C_HALF_INV_MD] = 0.5 / c[L.C_MD] if c[L.C_MD] > 0 else math.inf
     c[L.C_INV_MASS] = 1.0 / af.body.mass_kg
     c[L.C_INV_RM] = 1.0 / m.resistance_ohm
     c[L.C_INV_KE] = 1.0 / c[L.C_KE]

@@ -101,7 +101,9 @@ C_BENCH_AXIS = 218    # single-axis bench: 0 roll (hinge along x_b), 1 pitch (al
 C_BENCH_FRIC = 219    # 3: viscous bench friction per body axis, N m s/rad
 C_BIFILAR_K = 222     # bifilar restoring stiffness m g r^2 / L, N m/rad
 C_THRUST_SCALE = 223  # 4: per-rotor thrust factor of the plant (1 = healthy; a weak motor < 1)
-NC = 227
+C_HALF_INV_MD = 227   # bldc: J_r/(2 d) = 1/(2 C_MD), rad
+C_INV_PWM_SPAN = 228  # 1/(pwm_max - pwm_min), 1/us
+NC = 229
 OCV_MAX = 16
 OCV_GRID = 100        # intervals of the uniform OCV table
 
@@ -162,4 +164,6 @@ COEFF_SIZES = {
     "C_BENCH_FRIC": 3,
     "C_BIFILAR_K": 1,
     "C_THRUST_SCALE": 4,
+    "C_HALF_INV_MD": 1,
+    "C_INV_PWM_SPAN": 1,
 }

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 
-from quadlab._jit import kernel, sqrt
+from quadlab._jit import exp, kernel, sqrt
 from quadlab.dynamics import layout as L
 
 __all__ = [
@@ -77,14 +77,15 @@ def _bldc_exact(c, w0, v, dt):
         wh = _bldc_rk4(c, w0, v, 0.5 * dt)
         return wh, _bldc_rk4(c, wh, v, 0.5 * dt)
     sq = sqrt(disc)
-    inv2d = 0.5 / d
-    w1 = (sq - b) * inv2d
-    w2 = (-sq - b) * inv2d
-    u0 = (w0 - w1) / (w0 - w2)
-    eh = math.exp(-0.5 * sq * dt)  # λ = D (ω₁ − ω₂) = sqrt(disc)
-    uh = u0 * eh
-    uf = uh * eh
-    return max(0.0, (w1 - w2 * uh) / (1.0 - uh)), max(0.0, (w1 - w2 * uf) / (1.0 - uf))
+    w1 = (sq - b) * c[L.C_HALF_INV_MD]
+    w2 = (-sq - b) * c[L.C_HALF_INV_MD]
+    # u0 = n0/d0; (w1 - w2 u0 e)/(1 - u0 e) = (w1 d0 - w2 n0 e)/(d0 - n0 e): two divisions
+    n0 = w0 - w1
+    d0 = w0 - w2
+    eh = exp(-0.5 * sq * dt)  # λ = D (ω₁ − ω₂) = sqrt(disc)
+    ef = eh * eh
+    return (max(0.0, (w1 * d0 - w2 * n0 * eh) / (d0 - n0 * eh)),
+            max(0.0, (w1 * d0 - w2 * n0 * ef) / (d0 - n0 * ef)))
 
 
 @kernel(inline=True)

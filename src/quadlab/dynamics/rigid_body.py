@@ -190,10 +190,16 @@ def rigid_body_derivative(x, w, wd, c, f_ext, m_ext, xd):
     store_body(xd, body_rates(c, body_state(x), w, wd, f_ext, m_ext))
 
 
+@kernel
+def _derivative_call(x, w, wd, c, f_ext, m_ext, out):
+    # not inlined into the prange loop below (numba's parfor analysis rejects the tuples)
+    rigid_body_derivative(x, w, wd, c, f_ext, m_ext, out)
+
+
 @parallel_kernel
 def _batch_derivative(x, w, wd, c, f_ext, m_ext, out):
     for k in prange(x.shape[0]):
-        rigid_body_derivative(x[k], w[k], wd[k], c[k], f_ext[k], m_ext[k], out[k])
+        _derivative_call(x[k], w[k], wd[k], c[k], f_ext[k], m_ext[k], out[k])
 
 
 def state_derivative(t, x, u, params, f_ext=None, m_ext=None):
@@ -230,7 +236,7 @@ def state_derivative(t, x, u, params, f_ext=None, m_ext=None):
     out = np.zeros((n, 13))
     if n < 256:  # a thread-pool launch costs more than a few derivatives
         for k in range(n):
-            rigid_body_derivative(xb[k], w[k], wd[k], cb[k], fe[k], me[k], out[k])
+            _derivative_call(xb[k], w[k], wd[k], cb[k], fe[k], me[k], out[k])
     else:
         _batch_derivative(np.ascontiguousarray(xb), w, wd, cb, fe, me, out)
     return out[0] if single else out

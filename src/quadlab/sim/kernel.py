@@ -78,7 +78,7 @@ def physics_step_at(c, x, pwm, f_ext, m_ext, aux, v_ocv_cell):
     dt = c[L.C_DT]
     # ESC: pulse -> duty cycle.
     lo = c[L.C_PWM_MIN]
-    inv_span = 1.0 / (c[L.C_PWM_MAX] - lo)
+    inv_span = c[L.C_INV_PWM_SPAN]
     duty = (min(1.0, max(0.0, (pwm[0] - lo) * inv_span)), min(1.0, max(0.0, (pwm[1] - lo) * inv_span)),
             min(1.0, max(0.0, (pwm[2] - lo) * inv_span)), min(1.0, max(0.0, (pwm[3] - lo) * inv_span)))
     w0 = (x[13], x[14], x[15], x[16])
@@ -106,10 +106,16 @@ def physics_step_at(c, x, pwm, f_ext, m_ext, aux, v_ocv_cell):
     battery_update(c, x, ib, dt)
 
 
+@kernel
+def _physics_step_call(c, x, pwm, f_ext, m_ext, aux):
+    # not inlined into the prange loop below (numba's parfor analysis rejects the tuples)
+    physics_step(c, x, pwm, f_ext, m_ext, aux)
+
+
 @parallel_kernel
 def _plant_step_batch(X, PWM, C, F, M, AUX):
     for v in prange(X.shape[0]):
-        physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
+        _physics_step_call(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
 
 
 def plant_step(x, pwm, c, f_ext=None, m_ext=None):
@@ -144,7 +150,7 @@ def plant_step(x, pwm, c, f_ext=None, m_ext=None):
     AUX = np.zeros((n, NAUX))
     if n < 64:
         for v in range(n):
-            physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
+            _physics_step_call(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
     else:
         _plant_step_batch(X, PWM, C, F, M, AUX)
     return AUX[0] if single else AUX
