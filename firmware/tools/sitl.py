@@ -125,7 +125,6 @@ def fly(
     if in_air:
         x[L.W] = af.hover_rotor_speed()
     aux = _initial_aux(c)
-    ws = K.workspace()
     f0, m0 = np.zeros(3), np.zeros(3)
     lib = fwbuild.load_shim()
     h = lib.ql_sitl_new(1000)
@@ -217,7 +216,7 @@ def fly(
             f0[:] = disturbance[k, 0:3]
             m0[:] = disturbance[k, 3:6]
         for _ in range(2):
-            K.physics_step(c, x, pwm, f0, m0, aux, ws)
+            K.physics_step(c, x, pwm, f0, m0, aux)
             if not in_air and x[2] > 0.0:  # the ground: z = 0, resting when pushed into it
                 x[2] = 0.0
                 x[3:6] = 0.0
