@@ -21,6 +21,7 @@ import os
 from pathlib import Path
 
 import numba
+import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
@@ -47,7 +48,7 @@ def _configure_cache() -> None:
 
 _configure_cache()
 
-__all__ = ["kernel", "parallel_kernel", "sqrt", "exp", "column"]
+__all__ = ["kernel", "parallel_kernel", "sqrt", "exp", "atan2", "asin", "column"]
 
 
 def kernel(fn=None, *, inline: bool = False, allocates: bool = False):
@@ -158,7 +159,7 @@ _LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that n·LN2_HI is exact (C
 _LN2_LO = 1.90821492927058770002e-10
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def exp(z):
     """``e**z`` (float64) in plain arithmetic, so that a loop calling it vectorises.
 
@@ -187,3 +188,49 @@ def exp(z):
     p = p * r + 1.0
     p = p * r + 1.0
     return p * _pow2(float(n)) if z == z else z
+
+
+# atan(k/8), k = 0..8: the break points of atan2's argument reduction (read-only table)
+_ATAN_EIGHTHS = np.array([math.atan(k / 8.0) for k in range(9)])
+_ATAN_EIGHTHS.setflags(write=False)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def atan2(y, x):
+    """``atan2(y, x)`` (float64) in plain arithmetic: no library call, so it vectorises
+    and inlines (the C library's costs ~13 ns a call here).
+
+    Octant folding to ``t = min(|x|, |y|)/max(|x|, |y|) ∈ [0, 1]``, then
+    ``atan t = atan(k/8) + atan u`` with ``k = round(8t)`` and
+    ``u = (t − k/8)/(1 + t·k/8)``, ``|u| ≤ 1/16``, and ``atan u`` by its Taylor series
+    to ``u¹⁵`` (truncation below 1e-18).  Within 2 ulp of ``math.atan2`` for finite
+    arguments, signed zeros included (tests/test_jit.py); ±inf arguments are not handled.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    num = min(ax, ay)
+    den = max(max(ax, ay), 1e-300)  # both zero: num = 0 and every quotient is 0
+    k = int(num / den * 8.0 + 0.5)
+    ck = k * 0.125
+    u = (num - ck * den) / (den + ck * num)
+    s = u * u
+    p = -1.0 / 15.0
+    p = p * s + 1.0 / 13.0
+    p = p * s - 1.0 / 11.0
+    p = p * s + 1.0 / 9.0
+    p = p * s - 1.0 / 7.0
+    p = p * s + 1.0 / 5.0
+    p = p * s - 1.0 / 3.0
+    a = _ATAN_EIGHTHS[k] + (u + u * s * p)
+    if ay > ax:
+        a = 0.5 * math.pi - a
+    if math.copysign(1.0, x) < 0.0:
+        a = math.pi - a
+    a = math.copysign(a, y)
+    return a if (x == x and y == y) else x + y
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def asin(s):
+    """``asin(s)`` for ``|s| ≤ 1`` as ``atan2(s, √((1 − s)(1 + s)))`` (no library call)."""
+    return atan2(s, math.sqrt(max(0.0, (1.0 - s) * (1.0 + s))))

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from quadlab._jit import kernel
+from quadlab._jit import asin, atan2, kernel
 from quadlab.constants import G0
 from quadlab.control.mixer import allocation_matrix, mix_k
 from quadlab.control.pid import DERIV_ERROR, DERIV_MEASUREMENT, DERIV_RATE, pid_update, wrap_pi
@@ -163,7 +163,7 @@ def _quat_error(qw, qx, qy, qz, roll_sp, pitch_sp, yaw_sp, e):
     e[2] = k * ez
 
 
-@kernel
+@kernel(inline=True)
 def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, scratch):
     """One tick of the attitude controller (``angle_pid`` or ``cascade``).
 
@@ -198,9 +198,9 @@ def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, scra
     r_y = 2.0 * (qw * qx + qy * qz)
     r_x = 1.0 - 2.0 * (qx * qx + qy * qy)
     s_pitch = min(1.0, max(-1.0, 2.0 * (qw * qy - qx * qz)))
-    roll = math.atan2(r_y, r_x)
-    pitch = math.asin(s_pitch)
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    roll = atan2(r_y, r_x)  # quadlab._jit's: no library calls (2 ulp)
+    pitch = asin(s_pitch)
+    yaw = atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
     c_pitch = math.sqrt(max(0.0, 1.0 - s_pitch * s_pitch))
     hr = math.sqrt(r_y * r_y + r_x * r_x)  # = cos(pitch) away from gimbal lock
     s_roll, c_roll = (r_y / hr, r_x / hr) if hr > 1e-12 else (0.0, 1.0)

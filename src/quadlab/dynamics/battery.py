@@ -54,20 +54,20 @@ def terminal_voltage(c, x, duty, w, wd):
 
 
 @kernel(inline=True)
-def loaded_voltage(c, v_ocv_cell, v_rc, duty, w, wd):
+def loaded_voltage(c, v_ocv_cell, v_rc, duty, w, wd, lean=False):
     """:func:`terminal_voltage` given the open-circuit cell voltage ``v_ocv_cell`` (V) and
-    the RC-branch voltage ``v_rc`` (V).
+    the RC-branch voltage ``v_rc`` (V); ``lean``: the caller guarantees bldc motors.
 
     (The table lookup is the one data-dependent memory access of the physics step; the
     batch does it in a pass of its own so that the rest vectorises across vehicles.)
     """
     if c[L.C_BATT_MODEL] != 0.0:
         vb = c[L.C_CELLS] * c[L.C_NOMINAL]
-        return vb, _pack_current(c, vb, duty, w, wd)
+        return vb, _pack_current(c, vb, duty, w, wd, lean)
     e = c[L.C_CELLS] * v_ocv_cell - v_rc
     r0 = c[L.C_R0]
     iav = c[L.C_AVIONICS]
-    if c[L.C_MOTOR_MODEL] == 0.0:
+    if lean or c[L.C_MOTOR_MODEL] == 0.0:
         s2 = duty[0] * duty[0] + duty[1] * duty[1] + duty[2] * duty[2] + duty[3] * duty[3]
         s1 = duty[0] * w[0] + duty[1] * w[1] + duty[2] * w[2] + duty[3] * w[3]
         g = c[L.C_INV_RM]
@@ -79,10 +79,10 @@ def loaded_voltage(c, v_ocv_cell, v_rc, duty, w, wd):
         disc = ee * ee - 4.0 * r0 * p
         vb = 0.5 * (ee + sqrt(disc)) if disc > 0.0 else 0.5 * ee
     vb = max(0.0, vb)
-    return vb, _pack_current(c, vb, duty, w, wd)
+    return vb, _pack_current(c, vb, duty, w, wd, lean)
 
 
-@kernel(inline=True)
+@kernel
 def _shaft_power(c, w, wd):
     """tf2: the four rotors' shaft power ``Σ max(0, (d ω² + J_r ω̇) ω)``, W."""
     d, jr = c[L.C_D], c[L.C_JR]
@@ -90,9 +90,9 @@ def _shaft_power(c, w, wd):
             + max(0.0, (d * w[2] * w[2] + jr * wd[2]) * w[2]) + max(0.0, (d * w[3] * w[3] + jr * wd[3]) * w[3]))
 
 
-@kernel(inline=True)
-def _pack_current(c, vb, duty, w, wd):
-    if c[L.C_MOTOR_MODEL] == 0.0:
+@kernel
+def _pack_current(c, vb, duty, w, wd, lean=False):
+    if lean or c[L.C_MOTOR_MODEL] == 0.0:
         ke = c[L.C_KE]
         return c[L.C_AVIONICS] + c[L.C_INV_RM] * (
             duty[0] * (duty[0] * vb - ke * w[0]) + duty[1] * (duty[1] * vb - ke * w[1])
@@ -100,7 +100,7 @@ def _pack_current(c, vb, duty, w, wd):
     return c[L.C_AVIONICS] + _shaft_power(c, w, wd) * c[L.C_INV_EFF] / max(vb, 0.1)
 
 
-@kernel(inline=True)
+@kernel
 def battery_update(c, x, current, dt):
     """Advance charge drawn and the RC branch by the physics step ``dt`` (the RC decay
     factor is precomputed for it) at constant ``current`` (A)."""

@@ -30,10 +30,11 @@ __all__ = [
     "steady_speed",
     "voltage_for_speed",
     "motor_currents",
+    "lean_vehicle",
 ]
 
 
-@kernel(inline=True)
+@kernel
 def bldc_acceleration(c, w, v):
     """``ω̇`` (rad/s²) of one bldc motor at speed ``w`` (rad/s) and voltage ``v`` (V).
 
@@ -47,7 +48,7 @@ def bldc_acceleration(c, w, v):
     return max(0.0, acc - c[L.C_MF])
 
 
-@kernel(inline=True)
+@kernel
 def _bldc_rk4(c, w, v, h):
     k1 = bldc_acceleration(c, w, v)
     k2 = bldc_acceleration(c, w + 0.5 * h * k1, v)
@@ -57,7 +58,7 @@ def _bldc_rk4(c, w, v, h):
 
 
 @kernel(inline=True)
-def _bldc_exact(c, w0, v, dt):
+def _bldc_exact(c, w0, v, dt, lean=False):
     """Exact speeds ``(ω(t + dt/2), ω(t + dt))`` at constant voltage ``v``.
 
     With ``ω > 0`` the bldc equation is a Riccati equation with constant coefficients,
@@ -65,7 +66,7 @@ def _bldc_exact(c, w0, v, dt):
     ``ω(t) = (ω₁ − ω₂·u₀·e^{−λt}) / (1 − u₀·e^{−λt})``, ``u₀ = (ω₀ − ω₁)/(ω₀ − ω₂)``,
     ``λ = D(ω₁ − ω₂)``.  A stopped rotor that cannot overcome friction stays at 0; the
     rare case with complex roots (a rotor coasting down at almost no voltage) falls back
-    to RK4.
+    to RK4 — unless ``lean`` says it cannot happen (:func:`lean_vehicle`).
     """
     a = c[L.C_MA] * v - c[L.C_MF]
     b = c[L.C_MB]
@@ -73,7 +74,7 @@ def _bldc_exact(c, w0, v, dt):
     if w0 <= 0.0 and a <= 0.0:
         return 0.0, 0.0
     disc = b * b + 4.0 * a * d
-    if disc <= 0.0:
+    if not lean and disc <= 0.0:
         wh = _bldc_rk4(c, w0, v, 0.5 * dt)
         return wh, _bldc_rk4(c, wh, v, 0.5 * dt)
     sq = sqrt(disc)
@@ -89,10 +90,10 @@ def _bldc_exact(c, w0, v, dt):
 
 
 @kernel(inline=True)
-def _motor_one(c, w0, wd0, v, dt):
+def _motor_one(c, w0, wd0, v, dt, lean):
     """One motor over a physics step: ``(ω̇(t), ω(t+dt/2), ω̇(t+dt/2), ω(t+dt), ω̇(t+dt))``."""
-    if c[L.C_MOTOR_MODEL] == 0.0:
-        wh, wf = _bldc_exact(c, w0, v, dt)
+    if lean or c[L.C_MOTOR_MODEL] == 0.0:
+        wh, wf = _bldc_exact(c, w0, v, dt, lean)
         return (bldc_acceleration(c, w0, v), wh, bldc_acceleration(c, wh, v), wf,
                 bldc_acceleration(c, wf, v))
     # tf2: x(t + h) = Phi(h) x(t) + Gamma(h) v, state x = (w, w')
@@ -105,7 +106,7 @@ def _motor_one(c, w0, wd0, v, dt):
 
 
 @kernel(inline=True)
-def motor_advance(c, w0, wd0, v):
+def motor_advance(c, w0, wd0, v, lean=False):
     """Advance four motors by dt/2 and dt under constant voltages ``v`` (4, V).
 
     Parameters
@@ -116,6 +117,9 @@ def motor_advance(c, w0, wd0, v):
         second state; the bldc model derives it).
     v : tuple or array of 4 floats
         Motor voltages, V.
+    lean : bool
+        The caller guarantees bldc motors whose Riccati roots are real at every voltage
+        (:func:`lean_vehicle`): the code for the other cases is left out.
 
     Returns
     -------
@@ -125,12 +129,23 @@ def motor_advance(c, w0, wd0, v):
         exponential), so the rigid body's RK4 sees the true rotor speeds at its stages.
     """
     dt = c[L.C_DT]
-    m0 = _motor_one(c, w0[0], wd0[0], v[0], dt)
-    m1 = _motor_one(c, w0[1], wd0[1], v[1], dt)
-    m2 = _motor_one(c, w0[2], wd0[2], v[2], dt)
-    m3 = _motor_one(c, w0[3], wd0[3], v[3], dt)
+    m0 = _motor_one(c, w0[0], wd0[0], v[0], dt, lean)
+    m1 = _motor_one(c, w0[1], wd0[1], v[1], dt, lean)
+    m2 = _motor_one(c, w0[2], wd0[2], v[2], dt, lean)
+    m3 = _motor_one(c, w0[3], wd0[3], v[3], dt, lean)
     return ((m0[0], m1[0], m2[0], m3[0]), (m0[1], m1[1], m2[1], m3[1]), (m0[2], m1[2], m2[2], m3[2]),
             (m0[3], m1[3], m2[3], m3[3]), (m0[4], m1[4], m2[4], m3[4]))
+
+
+@kernel(inline=True)
+def lean_vehicle(c):
+    """True if the plant ``c`` needs none of the physics' rarer branches: free flight (no
+    bench), bldc motors, and real roots of the Riccati equation at every voltage ≥ 0
+    (``B² − 4·D·F > 0``: the motor's friction is too small to stop it against the
+    back-EMF damping, true of every real motor).  The batch then runs
+    ``physics_step_at(..., lean=True)``, whose SIMD loop computes less in every lane."""
+    return (c[L.C_BENCH_MODE] == 0.0 and c[L.C_MOTOR_MODEL] == 0.0
+            and c[L.C_MB] * c[L.C_MB] - 4.0 * c[L.C_MD] * c[L.C_MF] > 0.0)
 
 
 @kernel
@@ -159,20 +174,20 @@ def voltage_for_speed(c, w):
     return c[L.C_KE] * w + c[L.C_RM] * (c[L.C_D] * w * w * c[L.C_INV_KE] + c[L.C_I0])
 
 
-@kernel(inline=True)
-def motor_currents(c, w, wd, v):
+@kernel
+def motor_currents(c, w, wd, v, lean=False):
     """Motor currents (A, a 4-tuple) at speeds ``w``, accelerations ``wd``, voltages ``v``.
 
     bldc: ``(V − K_e ω)/R``.  tf2 (no electrical model of its own): shaft power
     ``(d ω² + J_r ω̇)·ω`` over ``efficiency·V``.
     """
-    return (_motor_current(c, w[0], wd[0], v[0]), _motor_current(c, w[1], wd[1], v[1]),
-            _motor_current(c, w[2], wd[2], v[2]), _motor_current(c, w[3], wd[3], v[3]))
+    return (_motor_current(c, w[0], wd[0], v[0], lean), _motor_current(c, w[1], wd[1], v[1], lean),
+            _motor_current(c, w[2], wd[2], v[2], lean), _motor_current(c, w[3], wd[3], v[3], lean))
 
 
-@kernel(inline=True)
-def _motor_current(c, w, wd, v):
-    if c[L.C_MOTOR_MODEL] == 0.0:
+@kernel
+def _motor_current(c, w, wd, v, lean):
+    if lean or c[L.C_MOTOR_MODEL] == 0.0:
         return (v - c[L.C_KE] * w) * c[L.C_INV_RM]
     shaft = (c[L.C_D] * w * w + c[L.C_JR] * wd) * w
     return shaft / (c[L.C_EFF] * v) if v > 0.1 else 0.0

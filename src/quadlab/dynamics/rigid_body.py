@@ -27,7 +27,7 @@ __all__ = ["body_rates", "body_state", "store_body", "rk4_stage", "rk4_combine",
            "state_derivative", "rotor_wrench"]
 
 
-@kernel(inline=True)
+@kernel
 def _rotor(c, i, w):
     """Thrust (N, up) and the moments ``r_i × [0, 0, −f]`` and ``−s_i d ω²`` of rotor ``i``."""
     u = w * w
@@ -35,7 +35,7 @@ def _rotor(c, i, w):
     return f, -c[L.C_RY + i] * f, c[L.C_RX + i] * f, -c[L.C_SPIN + i] * c[L.C_D] * u
 
 
-@kernel(inline=True)
+@kernel
 def rotor_wrench(c, w):
     """Total thrust (N, up) and body moments (N·m) of rotor speeds ``w`` (4, rad/s).
 
@@ -51,7 +51,7 @@ def rotor_wrench(c, w):
 
 
 @kernel(inline=True)
-def body_rates(c, s, w, wd, fe, me):
+def body_rates(c, s, w, wd, fe, me, lean=False):
     """``ṡ`` of the 13 rigid-body states: a pure function of values, no memory written.
 
     Parameters
@@ -64,6 +64,8 @@ def body_rates(c, s, w, wd, fe, me):
         Rotor speeds (rad/s) and accelerations (rad/s²) at this instant.
     fe, me : tuple (or array) of 3 floats
         External force in NED (N) and moment in FRD (N·m).
+    lean : bool
+        The caller guarantees free flight (no bench): the bench code is left out.
 
     Returns
     -------
@@ -102,7 +104,7 @@ def body_rates(c, s, w, wd, fe, me):
     mx = tx - (q * jw2 - r * jw1) - c[L.C_KFA] * p * abs(p) + me[0]
     my = ty - (r * jw0 - p * jw2) - c[L.C_KFA + 1] * q * abs(q) + me[1]
     mz = tz - (p * jw1 - q * jw0) - hd - c[L.C_KFA + 2] * r * abs(r) + me[2]
-    mode = c[L.C_BENCH_MODE]
+    mode = 0.0 if lean else c[L.C_BENCH_MODE]
     if mode != 0.0:  # on a bench: its friction, and the bifilar cords' twist-back
         mx -= c[L.C_BENCH_FRIC] * p
         my -= c[L.C_BENCH_FRIC + 1] * q
@@ -129,20 +131,20 @@ def body_rates(c, s, w, wd, fe, me):
     return (vn, ve, vd, an, ae, ad, dqw, dqx, dqy, dqz, dp, dq, dr)
 
 
-@kernel(inline=True)
+@kernel
 def body_state(x):
     """The 13 rigid-body states of state array ``x`` as a tuple (see :func:`body_rates`)."""
     return (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12])
 
 
-@kernel(inline=True)
+@kernel
 def store_body(x, s):
     """Write the 13-tuple ``s`` into ``x[0:13]``."""
     x[0], x[1], x[2], x[3], x[4], x[5], x[6] = s[0], s[1], s[2], s[3], s[4], s[5], s[6]
     x[7], x[8], x[9], x[10], x[11], x[12] = s[7], s[8], s[9], s[10], s[11], s[12]
 
 
-@kernel(inline=True)
+@kernel
 def rk4_combine(s, h6, k1, k2, k3, k4):
     """The RK4 update ``s + h/6·(k1 + 2 k2 + 2 k3 + k4)`` for 13-tuples (``h6 = h/6``)."""
     return (s[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -160,7 +162,7 @@ def rk4_combine(s, h6, k1, k2, k3, k4):
             s[12] + h6 * (k1[12] + 2.0 * k2[12] + 2.0 * k3[12] + k4[12]))
 
 
-@kernel(inline=True)
+@kernel
 def rk4_stage(s, h, k):
     """``s + h·k`` for 13-tuples: the argument of an RK4 stage."""
     return (s[0] + h * k[0], s[1] + h * k[1], s[2] + h * k[2], s[3] + h * k[3], s[4] + h * k[4],

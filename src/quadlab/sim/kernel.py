@@ -20,7 +20,7 @@ from quadlab.control.outer import outer_loop
 from quadlab.control.pid import wrap_pi
 from quadlab.dynamics import layout as L
 from quadlab.dynamics.battery import battery_update, loaded_voltage, ocv_cell, soc_of
-from quadlab.dynamics.motor import motor_advance, motor_currents
+from quadlab.dynamics.motor import lean_vehicle, motor_advance, motor_currents
 from quadlab.dynamics.rigid_body import body_rates, body_state, rk4_combine, rk4_stage, store_body
 from quadlab.rotations import quat_normalize_k, quat_to_euler_k
 
@@ -59,7 +59,7 @@ _NO_MEAS = np.zeros((1, 7))
 NAUX = 8  # v_batt, i_batt, i_motor(4), spare(2)
 
 
-@kernel(inline=True)
+@kernel
 def physics_step(c, x, pwm, f_ext, m_ext, aux):
     """Advance state ``x`` (NX,) by one physics step ``c[C_DT]`` under ESC pulses ``pwm``.
 
@@ -73,8 +73,14 @@ def physics_step(c, x, pwm, f_ext, m_ext, aux):
 
 
 @kernel(inline=True)
-def physics_step_at(c, x, pwm, f_ext, m_ext, aux, v_ocv_cell):
-    """:func:`physics_step` given the open-circuit cell voltage at the start of the step."""
+def physics_step_at(c, x, pwm, f_ext, m_ext, aux, v_ocv_cell, lean=False):
+    """:func:`physics_step` given the open-circuit cell voltage at the start of the step.
+
+    ``lean``: the caller guarantees :func:`~quadlab.dynamics.motor.lean_vehicle` (free
+    flight, bldc motors with real Riccati roots), and the other branches are compiled out.
+    In a SIMD loop every lane computes every branch, so this halves the batch's cost for
+    the common case; the results are the same.
+    """
     dt = c[L.C_DT]
     # ESC: pulse -> duty cycle.
     lo = c[L.C_PWM_MIN]
@@ -84,38 +90,32 @@ def physics_step_at(c, x, pwm, f_ext, m_ext, aux, v_ocv_cell):
     w0 = (x[13], x[14], x[15], x[16])
     wd0 = (x[17], x[18], x[19], x[20])
     # Battery: loaded voltage with these duties (closed form), motor voltages.
-    vb, ib = loaded_voltage(c, v_ocv_cell, x[L.BVRC], duty, w0, wd0)
+    vb, ib = loaded_voltage(c, v_ocv_cell, x[L.BVRC], duty, w0, wd0, lean)
     vm = (duty[0] * vb, duty[1] * vb, duty[2] * vb, duty[3] * vb)
     # Motors: exact to t + dt/2 and t + dt (a cascade upstream of the body).
-    wd0, wh, wdh, wf, wdf = motor_advance(c, w0, wd0, vm)
+    wd0, wh, wdh, wf, wdf = motor_advance(c, w0, wd0, vm, lean)
     # Rigid body: classic RK4, the stages reading the rotor speeds at their own times.
     fe = (f_ext[0], f_ext[1], f_ext[2])
     me = (m_ext[0], m_ext[1], m_ext[2])
     s0 = body_state(x)
-    k1 = body_rates(c, s0, w0, wd0, fe, me)
-    k2 = body_rates(c, rk4_stage(s0, 0.5 * dt, k1), wh, wdh, fe, me)
-    k3 = body_rates(c, rk4_stage(s0, 0.5 * dt, k2), wh, wdh, fe, me)
-    k4 = body_rates(c, rk4_stage(s0, dt, k3), wf, wdf, fe, me)
+    k1 = body_rates(c, s0, w0, wd0, fe, me, lean)
+    k2 = body_rates(c, rk4_stage(s0, 0.5 * dt, k1), wh, wdh, fe, me, lean)
+    k3 = body_rates(c, rk4_stage(s0, 0.5 * dt, k2), wh, wdh, fe, me, lean)
+    k4 = body_rates(c, rk4_stage(s0, dt, k3), wf, wdf, fe, me, lean)
     store_body(x, rk4_combine(s0, dt / 6.0, k1, k2, k3, k4))
     quat_normalize_k(x, 6)
     x[13], x[14], x[15], x[16] = wf
     x[17], x[18], x[19], x[20] = wdf
     aux[0] = vb
     aux[1] = ib
-    aux[2], aux[3], aux[4], aux[5] = motor_currents(c, w0, wd0, vm)
+    aux[2], aux[3], aux[4], aux[5] = motor_currents(c, w0, wd0, vm, lean)
     battery_update(c, x, ib, dt)
-
-
-@kernel
-def _physics_step_call(c, x, pwm, f_ext, m_ext, aux):
-    # not inlined into the prange loop below (numba's parfor analysis rejects the tuples)
-    physics_step(c, x, pwm, f_ext, m_ext, aux)
 
 
 @parallel_kernel
 def _plant_step_batch(X, PWM, C, F, M, AUX):
     for v in prange(X.shape[0]):
-        _physics_step_call(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
+        physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
 
 
 def plant_step(x, pwm, c, f_ext=None, m_ext=None):
@@ -150,13 +150,13 @@ def plant_step(x, pwm, c, f_ext=None, m_ext=None):
     AUX = np.zeros((n, NAUX))
     if n < 64:
         for v in range(n):
-            _physics_step_call(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
+            physics_step(C[v], X[v], PWM[v], F[v], M[v], AUX[v])
     else:
         _plant_step_batch(X, PWM, C, F, M, AUX)
     return AUX[0] if single else AUX
 
 
-@kernel
+@kernel(inline=True)
 def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, aux, s, pwm, u_ext,
                  meas, use_meas, onoise, outer):
     """Everything of controller tick ``k`` before the physics: outer loops, attitude
@@ -324,15 +324,19 @@ def _block_physics(B):
     """One physics step of every vehicle of a block: the SIMD loop.
 
     The battery's table lookup (a data-dependent gather) runs in a pass of its own; the
-    second loop is :func:`physics_step_at` on column views, nothing else."""
-    for v in range(BLOCK):
+    second loop is :func:`physics_step_at` on column views, nothing else, with
+    ``lean=True``: every vehicle of the block is a :func:`lean_vehicle`.  (The loops
+    run to ``B.shape[1]`` (= BLOCK), a run-time value: with a constant trip count LLVM
+    unrolls the vectorised body in full, which only costs compile time.)"""
+    n = B.shape[1]
+    for v in range(n):
         x = _col(B, v, _R_X, L.NX)
         c = _col(B, v, _R_C, L.NC)
         _col(B, v, _R_OCV, 1)[0] = ocv_cell(c, soc_of(c, x[L.BQ]))
-    for v in range(BLOCK):
+    for v in range(n):
         aux = _col(B, v, _R_AUX, NAUX)
         physics_step_at(_col(B, v, _R_C, L.NC), _col(B, v, _R_X, L.NX), _col(B, v, _R_PWM, 4),
-                        _col(B, v, _R_F, 3), _col(B, v, _R_M, 3), aux, _col(B, v, _R_OCV, 1)[0])
+                        _col(B, v, _R_F, 3), _col(B, v, _R_M, 3), aux, _col(B, v, _R_OCV, 1)[0], True)
         peak = _col(B, v, _R_PEAK, 1)
         peak[0] = _peak_current(peak[0], aux)
 
@@ -372,7 +376,7 @@ def _run_block(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt
     """
     m = X.shape[0]
     B = np.empty((_R_ROWS, BLOCK))
-    for v in range(BLOCK):
+    for v in range(B.shape[1]):
         u = min(v, m - 1)  # padding: a copy of the last vehicle
         for j in range(L.NX):
             B[_R_X + j, v] = X[u, j]
@@ -419,16 +423,20 @@ def _run_vehicles(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps,
 def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
               ACC, AUX, onoise, outer):
     """:func:`run_vehicle` for every row of the batch arrays, in parallel blocks of
-    :data:`BLOCK` vehicles (:func:`_run_block`; a batch of fewer than ``BLOCK / 2``
-    vehicles runs them one by one instead).
+    :data:`BLOCK` vehicles (:func:`_run_block`, SIMD across vehicles).  A batch of fewer
+    than ``BLOCK / 2`` vehicles, or one with a vehicle that is not a
+    :func:`~quadlab.dynamics.motor.lean_vehicle` (on a bench, tf2 motors), runs its
+    vehicles one by one instead (in parallel, :func:`run_vehicle`).
 
     ``DIST`` is ``(1, n_ticks, 6)`` (shared) or ``(N, n_ticks, 6)`` (one per vehicle).
     A vehicle whose state turns non-finite stops being controlled and scored (where
-    :func:`run_vehicle` returns); its (non-finite) state keeps being stepped with its block.
+    :func:`run_vehicle` returns); in a block its (non-finite) state keeps being stepped.
     """
     n = X.shape[0]
     shared = DIST.shape[0] == 1
     small = n < BLOCK // 2
+    for v in range(n):
+        small = small or not lean_vehicle(C[v])
     size = 1 if small else BLOCK
     nblk = (n + size - 1) // size
     for b in prange(nblk):
