@@ -154,3 +154,35 @@ def test_batch_with_one_controller_per_vehicle(f450):
     assert b["iae_roll"][0] != b["iae_roll"][1]
     with pytest.raises(ConfigError, match="nominal airframes for"):
         simulate_batch([f450, f450], sc, nominal=[f450])
+
+
+def test_simd_block_batch_equals_single_runs(f450):
+    # 40 vehicles: one full SIMD block of 32 and a padded one of 8 (kernel._run_block).
+    # Reference: the same vehicles flown one at a time by simulate() (run_vehicle).
+    from quadlab.sim import kernel as K
+
+    sc = dataclasses.replace(load_scenario("attitude_steps"), duration_s=2.0)
+    masses = np.linspace(0.95, 1.15, 40)
+    plants = [dataclasses.replace(f450, body=dataclasses.replace(f450.body, mass_kg=float(m))) for m in masses]
+    assert 40 >= K.BLOCK // 2
+    b = simulate_batch(plants, sc, nominal=f450, log_hz=50.0)
+    for i in (0, 17, 31, 32, 39):
+        r = simulate(plants[i], sc, nominal=f450)
+        assert b["iae_roll"][i] == pytest.approx(r.metrics["iae_roll"], rel=1e-12)
+        assert b["max_motor_current"][i] == pytest.approx(r.metrics["max_motor_current"], rel=1e-12)
+        assert b["charge_C"][i] == pytest.approx(r.metrics["charge_C"], rel=1e-12)
+        every = int(round(r.log.data.shape[0] / b.log.shape[1]))
+        np.testing.assert_allclose(b.log[i], r.log.data[::every], rtol=1e-10, atol=1e-12)
+    assert len(set(b["iae_roll"])) > 30  # the vehicles differ
+
+
+def test_batch_of_non_lean_vehicles_runs_one_by_one(thesis):
+    # tf2 motors (the thesis preset): not lean, so the batch takes run_vehicle per vehicle.
+    from quadlab.dynamics.coefficients import derive
+    from quadlab.dynamics.motor import lean_vehicle
+
+    assert not lean_vehicle(derive(thesis, 1e-3))
+    sc = dataclasses.replace(load_scenario("fig_III_13"), duration_s=1.0)
+    b = simulate_batch(thesis, sc, n=20)
+    r = simulate(thesis, sc)
+    assert np.all(b["iae_pitch"] == pytest.approx(r.metrics["iae_pitch"], rel=1e-12))
