@@ -5,8 +5,13 @@ controller tick (ZOH at the controller rate) → ESC → battery → motors → 
 → log.  Every stage is one named call into the pure kernels of ``quadlab.dynamics`` and
 ``quadlab.control``; nothing here allocates inside the loop.
 
-The batch form runs vehicles in parallel (``prange``); each vehicle keeps its own state,
-coefficients and accumulators, and the setpoint/disturbance schedule is shared.
+The physics is written with values, not arrays (tuples in, tuples out; see
+:func:`physics_step_at`), so the same code serves one vehicle and the batch.  The batch
+runs blocks of :data:`BLOCK` vehicles in parallel (``prange``); inside a block the plant
+state and coefficients are transposed (one row per quantity, one column per vehicle) and
+the physics step is one loop over the block's vehicles that LLVM compiles to SIMD code
+(4 vehicles per AVX2 instruction).  Each vehicle keeps its own state, coefficients and
+accumulators; the setpoint/disturbance schedule is shared.
 """
 
 from __future__ import annotations
