@@ -11,6 +11,12 @@ silently reuse stale machine code after those change.  So the cache lives in a f
 named after a hash of every source file of the package (``~/.cache/quadlab/numba/<hash>``,
 or ``$NUMBA_CACHE_DIR/<hash>`` if set): any change to quadlab compiles afresh, an unchanged
 install loads in a second.
+
+Beside the decorators, the few building blocks that let LLVM vectorise the batch's loop
+over vehicles (``quadlab.sim.kernel``): ``sqrt`` (the ``llvm.sqrt`` intrinsic, where
+``math.sqrt`` calls the C library), ``exp``, ``atan2`` and ``asin`` in plain arithmetic
+(within 1–2 ulp of the C library), and ``column`` (a strided column view with a constant
+row stride and no slice logic).
 """
 
 from __future__ import annotations
