@@ -55,7 +55,7 @@ $(BUILD)/m3/core_tests.elf: $(CORE_SRC) $(TEST_SRC) $(CORE_HDR) $(M3_SRC) target
 m3-test: $(BUILD)/m3/core_tests.elf
 	timeout 120 $(QEMU) $(QEMU_FLAGS) -kernel $<
 
-$(BUILD)/m3/bench.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/bench.cpp targets/m3/mps2_an385.ld
+$(BUILD)/m3/bench.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/bench.cpp targets/m3/armed_core.hpp targets/m3/mps2_an385.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/bench.cpp $(M3_SRC) $(ARM_LD) -Wl,-Map=$(BUILD)/m3/bench.map -o $@
 
@@ -71,7 +71,7 @@ $(BUILD)/m3/size_probe.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/size_pr
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/size_probe.cpp $(M3_SRC) $(subst -u _printf_float,,$(ARM_LD)) -Wl,-Map=$(BUILD)/m3/size_probe.map -o $@
 
 # Profiling driver for tools/m3_profile.py (QEMU execution trace, per-function counts).
-$(BUILD)/m3/profile.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/profile.cpp targets/m3/mps2_an385.ld
+$(BUILD)/m3/profile.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/profile.cpp targets/m3/armed_core.hpp targets/m3/mps2_an385.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/profile.cpp $(M3_SRC) $(ARM_LD) -o $@
 

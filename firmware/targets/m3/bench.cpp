@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "../../core/flight_core.hpp"
+#include "armed_core.hpp"
 
 using namespace quadlab;
 
@@ -124,27 +125,8 @@ int main() {
     // --- the whole loop iteration: FlightCore::step, armed and flying (MARG + safety +
     //     thesis controller + thrust + mixer + ESC map + kill)
     FlightCore core;
-    core.init(fs);
-    ImuCalibrationResult cal;
-    cal.valid = true;
-    core.setImuCalibration(cal);
     FlightInputs in;
-    in.dt = 0.002f;
-    in.everLink = true;
-    in.batteryV = 15.6f;
-    in.imu.valid = true;
-    in.imu.accel = {0.0f, 0.0f, -kG0};
-    uint32_t tUs = 1000;
-    for (int i = 0; i < 5; ++i) {  // arm
-        tUs += 2000;
-        in.nowUs = tUs;
-        in.lastLinkUs = tUs;
-        in.pilot.armRequest = i == 2;
-        core.step(in);
-    }
-    in.pilot.armRequest = false;
-    in.pilot.throttle = 0.45f;
-    in.pilot.euler = {0.1f, -0.05f, 0.3f};
+    uint32_t tUs = armForBenchmark(core, fs, in);
     int armedOk = core.outputs().safety.mode == FlightMode::Armed ? 1 : 0;
     struct Pass {
         const char* name;

@@ -3,6 +3,7 @@
 // can be cut into passes and attributed to functions.  Not a benchmark itself (the trace
 // is slow): a few iterations per pass are enough, every iteration does the same work.
 #include "../../core/flight_core.hpp"
+#include "armed_core.hpp"
 
 using namespace quadlab;
 
@@ -22,27 +23,8 @@ int main() {
     params.init();
     FlightCoreSettings fs = flightSettingsFromParams(params);
     FlightCore core;
-    core.init(fs);
-    ImuCalibrationResult cal;
-    cal.valid = true;
-    core.setImuCalibration(cal);
     FlightInputs in;
-    in.dt = 0.002f;
-    in.everLink = true;
-    in.batteryV = 15.6f;
-    in.imu.valid = true;
-    in.imu.accel = {0.0f, 0.0f, -kG0};
-    uint32_t tUs = 1000;
-    for (int i = 0; i < 5; ++i) {  // arm
-        tUs += 2000;
-        in.nowUs = tUs;
-        in.lastLinkUs = tUs;
-        in.pilot.armRequest = i == 2;
-        core.step(in);
-    }
-    in.pilot.armRequest = false;
-    in.pilot.throttle = 0.45f;
-    in.pilot.euler = {0.1f, -0.05f, 0.3f};  // as the benchmark
+    uint32_t tUs = armForBenchmark(core, fs, in);  // the benchmark's armed core
     // pass 1: thesis, MARG every tick; 2: thesis, IMU only; 3: cascaded, MARG
     const bool cascaded[3] = {false, false, true};
     const bool marg[3] = {true, false, true};
