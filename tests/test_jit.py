@@ -72,15 +72,10 @@ def test_own_exp_atan2_asin_agree_with_the_c_library():
     for got, (p, q) in zip(aa, edges, strict=True):
         ref = math.atan2(p, q)
         assert got == pytest.approx(ref, abs=1e-15) and math.copysign(1, got) == math.copysign(1, ref), (p, q)
-    assert math.isnan(atan2_nan())
-
-
-def atan2_nan():
-    from numba import njit
-
-    from quadlab._jit import atan2
-
-    return njit(lambda: atan2(math.nan, 1.0))()
+    nan_in = np.array([math.nan, 1.0])
+    out = np.empty(2)
+    run(nan_in, nan_in[::-1].copy(), np.empty(2), out, np.empty(2), np.empty(2))
+    assert np.isnan(out).all()  # atan2(nan, 1) and atan2(1, nan)
 
 
 def test_column_view_reads_and_writes_the_column():

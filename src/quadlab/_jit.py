@@ -148,13 +148,13 @@ def column(typingctx, a, v, r0, n, width):
 
 @intrinsic
 def _pow2(typingctx, n):
-    """``2**n`` for an integral float64 ``n`` in [-1022, 1023], built from its exponent bits."""
-    if not isinstance(n, types.Float):
+    """``2.0**n`` for an integer ``n`` in [-1022, 1023], built from the exponent bits."""
+    if not isinstance(n, types.Integer):
         return None
 
     def codegen(context, builder, signature, args):
         i64 = ir.IntType(64)
-        e = builder.add(builder.fptosi(args[0], i64), ir.Constant(i64, 1023))
+        e = builder.add(context.cast(builder, args[0], signature.args[0], types.int64), ir.Constant(i64, 1023))
         return builder.bitcast(builder.shl(e, ir.Constant(i64, 52)), ir.DoubleType())
 
     return types.float64(n), codegen
@@ -193,7 +193,7 @@ def exp(z):
     p = p * r + 0.5
     p = p * r + 1.0
     p = p * r + 1.0
-    return p * _pow2(float(n)) if z == z else z
+    return p * _pow2(n) if z == z else z
 
 
 # atan(k/8), k = 0..8: the break points of atan2's argument reduction (read-only table)
