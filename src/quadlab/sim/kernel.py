@@ -414,7 +414,8 @@ def _run_block(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt
 @kernel(allocates=True)
 def _run_vehicles(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
                   ACC, AUX, onoise, outer):
-    """A few vehicles, one after the other (:func:`run_vehicle`): a batch too small for a block."""
+    """Vehicles one after the other (:func:`run_vehicle`): a batch too small for a block,
+    or one with a vehicle that is not a :func:`~quadlab.dynamics.motor.lean_vehicle`."""
     no_meas = np.zeros((1, 7))
     use_meas = X.shape[0] < 0
     s = np.zeros(NSCRATCH)
