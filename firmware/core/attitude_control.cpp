@@ -17,16 +17,16 @@ Vec3 eulerRates(Vec3 euler, Vec3 w) {
             (sphi * w.y + cphi * w.z) / cth};
 }
 
-Vec3 eulerRatesFromQuat(const Quat& q, Vec3 w) {
-    const Real r20 = twice(q.x * q.z - q.w * q.y);
-    const Real r21 = twice(q.y * q.z + q.w * q.x);
-    const Real r22 = 1.0f - twice(q.x * q.x + q.y * q.y);
+Vec3 eulerRatesFromQuat(const Quat& q, Vec3 w) { return eulerRatesFromRow(quatDcmRow3(q), w); }
+
+Vec3 eulerRatesFromRow(const DcmRow3& row, Vec3 w) {
+    const Real r21 = row.r21, r22 = row.r22;
     Real c2 = r21 * r21 + r22 * r22;  // cos^2(theta)
     if (lessThan(c2, 1e-12f)) {
         c2 = 1e-12f;  // |cos(theta)| >= 1e-6, as eulerRates
     }
     const Real ic = fastInvSqrt(c2);  // 1 / cos(theta), within 0.53 ulp (core/fastmath.hpp)
-    const Real sth = -r20;
+    const Real sth = -row.r20;
     const Real a = (r21 * w.y + r22 * w.z) * (ic * ic);  // (sin(phi) q + cos(phi) r) / cos(theta)
     return {w.x + sth * a, (r22 * w.y - r21 * w.z) * ic, a};
 }
@@ -66,12 +66,18 @@ void ThesisAngleController::reset() {
 
 ControlOutput ThesisAngleController::update(Vec3 eulerSp, const Quat& q, Vec3 omega_b, Real dt,
                                             const MixerSaturation& sat) {
-    return update(eulerSp, q, quatToEuler(q), omega_b, dt, sat);
+    const DcmRow3 row = quatDcmRow3(q);
+    return update(eulerSp, row, quatToEuler(q, row), omega_b, dt, sat);
 }
 
 ControlOutput ThesisAngleController::update(Vec3 eulerSp, const Quat& q, Vec3 e, Vec3 omega_b, Real dt,
                                             const MixerSaturation& sat) {
-    const Vec3 ed = eulerRatesFromQuat(q, omega_b);
+    return update(eulerSp, quatDcmRow3(q), e, omega_b, dt, sat);
+}
+
+ControlOutput ThesisAngleController::update(Vec3 eulerSp, const DcmRow3& row, Vec3 e, Vec3 omega_b, Real dt,
+                                            const MixerSaturation& sat) {
+    const Vec3 ed = eulerRatesFromRow(row, omega_b);
     ControlOutput o{};
     o.euler = e;
     o.torque.x = _pid[0].update(eulerSp.x, e.x, ed.x, dt, sat.rollPitch).u;

@@ -21,6 +21,8 @@ Vec3 eulerRates(Vec3 euler, Vec3 omega_b);
 /// with R = R_nb(q), sin(phi)cos(theta) = R21, cos(phi)cos(theta) = R22,
 /// sin(theta) = -R20, cos(theta) = sqrt(R21^2 + R22^2) >= 0 (ZYX, pitch in [-pi/2, pi/2]).
 Vec3 eulerRatesFromQuat(const Quat& q, Vec3 omega_b);
+/// The same from the third row of R_nb(q) (quatDcmRow3), which the flight loop has anyway.
+Vec3 eulerRatesFromRow(const DcmRow3& row, Vec3 omega_b);
 
 /// Collective thrust (N): base T, or T / max(cos(roll) cos(pitch), 0.5) with tilt
 /// compensation; never above cap (2 m g).
@@ -53,6 +55,9 @@ public:
     ControlOutput update(Vec3 eulerSp, const Quat& q, Vec3 omega_b, Real dt, const MixerSaturation& sat);
     /// Same with the Euler angles of q already computed (the flight loop needs them anyway).
     ControlOutput update(Vec3 eulerSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt, const MixerSaturation& sat);
+    /// Same with the third row of R_nb(q) as well (quatDcmRow3(q); bit-identical results).
+    ControlOutput update(Vec3 eulerSp, const DcmRow3& row, Vec3 euler, Vec3 omega_b, Real dt,
+                         const MixerSaturation& sat);
     Pid& pid(int axis) { return _pid[axis]; }
     const Pid& pid(int axis) const { return _pid[axis]; }
 

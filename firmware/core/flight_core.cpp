@@ -107,8 +107,7 @@ bool FlightCore::applySettings(const FlightCoreSettings& s) {
     return applyDerived(s);
 }
 
-void FlightCore::updateVerticalSpeed(const Quat& q, Real cTilt, const ImuSample& imu, const FlightInputs& in,
-                                     Real dt) {
+void FlightCore::updateVerticalSpeed(const DcmRow3& row, const ImuSample& imu, const FlightInputs& in, Real dt) {
     // Vertical speed (NED, down +): the accelerometer's specific force rotated to NED plus
     // gravity, integrated; pulled towards the sonar's rate of change (height = -z) when
     // the sonar gives a new reading; zero while disarmed (on the ground).
@@ -118,11 +117,8 @@ void FlightCore::updateVerticalSpeed(const Quat& q, Real cTilt, const ImuSample&
         return;
     }
     if (imu.valid) {
-        // only the third row of R_nb is needed (the NED z of the body axes)
-        const Real r20 = twice(q.x * q.z - q.w * q.y);
-        const Real r21 = twice(q.y * q.z + q.w * q.x);
-        const Real r22 = cTilt;  // 1 - 2 (x^2 + y^2), computed once per tick
-        const Real azN = r20 * imu.accel.x + r21 * imu.accel.y + r22 * imu.accel.z + kG0;
+        // only the third row of R_nb is needed (the NED z of the body axes), formed once per tick
+        const Real azN = row.r20 * imu.accel.x + row.r21 * imu.accel.y + row.r22 * imu.accel.z + kG0;
         _vzEst += azN * dt;
     }
     const Real sonar = in.groundRange;
@@ -159,9 +155,10 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
     }
     imu.gyro = _lastGyro;  // a failed read holds the last good rate (and times out)
     const Quat q = _override ? _overrideQ : _ahrs.quaternion();
-    const Vec3 euler = quatToEuler(q);
-    const Real cTilt = cosTilt(q);
-    updateVerticalSpeed(q, cTilt, imu, in, dt);
+    const DcmRow3 row = quatDcmRow3(q);  // shared by the Euler angles, tilt, rates, vertical speed
+    const Vec3 euler = quatToEuler(q, row);
+    const Real cTilt = row.r22;          // cosTilt(q), the same expression
+    updateVerticalSpeed(row, imu, in, dt);
 
     // 3. safety state machine
     SafetyInputs si;
@@ -217,7 +214,7 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
         if (s.useCascaded) {
             c = _cascaded.update(quatFromEuler(sp.x, sp.y, sp.z), q, euler, imu.gyro, dt, _out.sat);
         } else {
-            c = _thesis.update(sp, q, euler, imu.gyro, dt, _out.sat);
+            c = _thesis.update(sp, row, euler, imu.gyro, dt, _out.sat);
         }
         // 6. collective thrust; on the ground / at low throttle no integrator build-up
         thrust = tiltCompensatedThrust(thrustBase, cTilt, s.tiltCompensation, _thrustCap);

@@ -100,7 +100,7 @@ public:
 
 private:
     bool applyDerived(const FlightCoreSettings& settings);
-    void updateVerticalSpeed(const Quat& q, Real cTilt, const ImuSample& imu, const FlightInputs& in, Real dt);
+    void updateVerticalSpeed(const DcmRow3& row, const ImuSample& imu, const FlightInputs& in, Real dt);
 
     FlightCoreSettings _settings{};
     Real _hover = 0.0f;       ///< m g, N

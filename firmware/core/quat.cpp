@@ -62,11 +62,14 @@ Quat quatFromEuler(Real roll, Real pitch, Real yaw) {
             cr * cp * sy - sr * sp * cy};
 }
 
-Vec3 quatToEuler(const Quat& q) {
+Vec3 quatToEuler(const Quat& q) { return quatToEuler(q, quatDcmRow3(q)); }
+
+Vec3 quatToEuler(const Quat& q, const DcmRow3& row) {
     const Real w = q.w, x = q.x, y = q.y, z = q.z;
-    // fixed-point atan2 / asin (core/fastmath.hpp): within 1.5 ulp of the exact angles
-    const Real roll = fastAtan2(twice(w * x + y * z), 1.0f - twice(x * x + y * y));
-    const Real pitch = fastAsin(clampf(twice(w * y - x * z), -1.0f, 1.0f));
+    // fixed-point atan2 / asin (core/fastmath.hpp): within 1.5 ulp of the exact angles;
+    // roll = atan2(2 (w x + y z), 1 - 2 (x^2 + y^2)), pitch = asin(2 (w y - x z))
+    const Real roll = fastAtan2(row.r21, row.r22);
+    const Real pitch = fastAsin(clampf(-row.r20, -1.0f, 1.0f));
     const Real yaw = fastAtan2(twice(w * z + x * y), 1.0f - twice(y * y + z * z));
     return {roll, pitch, yaw};
 }

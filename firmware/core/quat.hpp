@@ -47,8 +47,26 @@ Quat quatFromAxisAngle(Vec3 axis, Real angle);
 /// ZYX Euler (rad): q = qz(yaw) (x) qy(pitch) (x) qx(roll)  (thesis 2.1 as printed).
 Quat quatFromEuler(Real roll, Real pitch, Real yaw);
 
+/// The third row of R_nb(q), the NED z components of the body axes: for a unit q (ZYX)
+/// r20 = -sin(pitch), r21 = sin(roll) cos(pitch), r22 = cos(roll) cos(pitch).  The Euler
+/// conversion, the tilt cosine, the trig-free Euler rates and the vertical-speed estimate
+/// all start from it, so the flight loop forms it once per tick (7 float operations).
+struct DcmRow3 {
+    Real r20;
+    Real r21;
+    Real r22;
+};
+inline DcmRow3 quatDcmRow3(const Quat& q) {
+    // r20 as the negated pitch sine of quatToEuler, so that the two agree bit for bit
+    // (fl(a - b) = -fl(b - a) in round-to-nearest; only a zero's sign can differ from
+    // twice(x z - w y), which no consumer can tell apart in a sum)
+    return {-twice(q.w * q.y - q.x * q.z), twice(q.w * q.x + q.y * q.z), 1.0f - twice(q.x * q.x + q.y * q.y)};
+}
+
 /// (roll, pitch, yaw) ZYX, rad; roll/yaw in (-pi, pi], pitch in [-pi/2, pi/2].
 Vec3 quatToEuler(const Quat& q);
+/// The same with the third row of R_nb(q) already formed (quatDcmRow3(q)): bit-identical.
+Vec3 quatToEuler(const Quat& q, const DcmRow3& row);
 
 /// The representative of +-q with w >= 0.
 inline Quat quatCanonical(const Quat& q) { return q.w < 0.0f ? Quat{-q.w, -q.x, -q.y, -q.z} : q; }
