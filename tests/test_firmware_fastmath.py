@@ -1,7 +1,8 @@
 """Error bounds of the firmware's fixed-point math (``firmware/core/fastmath``), measured
 here and stated in ``docs/firmware.md`` ("Cortex-M3 numbers").
 
-The square roots are swept over every float32 mantissa at an even and an odd exponent (all
+The division is compared bit for bit with NumPy's (IEEE) float32 division over every
+exponent pair.  The square roots are swept over every float32 mantissa at an even and an odd exponent (all
 that the algorithm sees: the exponent only shifts the result); atan2, asin and sin/cos over
 millions of seeded arguments against NumPy's float64 functions.  An ulp is that of the
 float32 result.
@@ -26,7 +27,7 @@ pytestmark = [
     pytest.mark.skipif(bool(fw.have("g++", "make")), reason="needs g++ and make"),
 ]
 
-SQRT, INV_SQRT, ATAN2, ASIN, SIN, COS = range(6)
+SQRT, INV_SQRT, ATAN2, ASIN, SIN, COS, DIV = range(7)
 
 
 @pytest.fixture(scope="module")
@@ -108,3 +109,25 @@ def test_sincos_within_half_ulp_plus_25e9(lib, fn, f):
     ref = f(x.astype(np.float64))
     d = np.abs(r - ref) - 0.5 * _ulp(ref)
     assert d.max() < 2.5e-9  # measured 1.8e-9 (sin), 2.1e-9 (cos)
+
+
+def test_div_is_correctly_rounded(lib):
+    """fastDiv is bit-identical to IEEE float32 division: every mantissa of the numerator
+    against seeded denominators (each has 2^23 mantissas, the exponent only shifts the
+    quotient), random bit patterns over every exponent (overflow and underflow take the
+    float division), and the specials."""
+    rng = np.random.default_rng(3)
+    n = 2**23
+    every = ((np.uint32(127) << 23) | np.arange(n, dtype=np.uint32)).view(np.float32)
+    seeded = ((np.uint32(127) << 23) | rng.integers(0, 2**23, n, dtype=np.uint32)).view(np.float32)
+    bits_a, bits_b = rng.integers(0, 2**32, (2, 4_000_000), dtype=np.uint64).astype(np.uint32)
+    sp = np.float32([0.0, -0.0, 1.0, -3.0, 1e-40, np.inf, -np.inf, np.nan, 3.4e38, 1.2e-38, 2.0**-126])
+    sa, sb = np.meshgrid(sp, sp)
+    a = np.r_[every, seeded, bits_a.view(np.float32), sa.ravel()].astype(np.float32)
+    b = np.r_[seeded, every, bits_b.view(np.float32), sb.ravel()].astype(np.float32)
+    r = _run(lib, DIV, a, b)
+    with np.errstate(all="ignore"):
+        ref = a / b
+    nan = np.isnan(ref)
+    assert np.array_equal(np.isnan(r), nan)
+    assert np.array_equal(r[~nan].view(np.uint32), ref[~nan].view(np.uint32))

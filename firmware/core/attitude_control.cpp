@@ -34,7 +34,7 @@ Vec3 eulerRatesFromRow(const DcmRow3& row, Vec3 w) {
 Real tiltCompensatedThrust(Real base, Real c, bool tiltCompensation, Real cap) {
     Real t = base;
     if (tiltCompensation) {
-        t = greaterThan(c, 0.5f) ? base / c : twice(base);  // at most x2 beyond 60 deg of tilt
+        t = greaterThan(c, 0.5f) ? fastDiv(base, c) : twice(base);  // at most x2 beyond 60 deg of tilt
     }
     return lessThan(t, cap) ? t : cap;
 }
@@ -126,7 +126,7 @@ ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 eu
     o.rateSetpoint = {clampf(k.x * s * qe.x, -rMax.x, rMax.x),
                       clampf(k.y * s * qe.y, -rMax.y, rMax.y),
                       clampf(k.z * s * qe.z, -rMax.z, rMax.z)};
-    const Real invDt = 1.0f / dt;  // one division for the three D terms
+    const Real invDt = fastDiv(1.0f, dt);  // one division for the three D terms
     o.torque.x = _rate[0].update(o.rateSetpoint.x, omega_b.x, 0.0f, dt, invDt, sat.rollPitch).u;
     o.torque.y = _rate[1].update(o.rateSetpoint.y, omega_b.y, 0.0f, dt, invDt, sat.rollPitch).u;
     o.torque.z = _rate[2].update(o.rateSetpoint.z, omega_b.z, 0.0f, dt, invDt, sat.yaw).u;

@@ -1,5 +1,7 @@
 #include "esc.hpp"
 
+#include "fastmath.hpp"
+
 namespace quadlab {
 
 void EscMap::init(const EscSettings& settings) {
@@ -29,7 +31,7 @@ inline Real EscMap::dutySpan(Real omega, Real spanInvV, Real span) const {
 void EscMap::pulsesUs(const Real omega[4], Real vBatt, bool armed, Real out[4]) const {
     const EscSettings& s = _settings;
     // no usable voltage estimate: duty 0 (idle), never blind full throttle
-    const Real invV = greaterThan(vBatt, 0.0f) ? 1.0f / vBatt : 0.0f;
+    const Real invV = greaterThan(vBatt, 0.0f) ? fastDiv(1.0f, vBatt) : 0.0f;
     const Real span = s.pwmMaxUs - s.pwmMinUs;
     const Real spanInvV = invV * span;
     for (int i = 0; i < 4; ++i) {

@@ -84,6 +84,44 @@ inline Real floatFromQ30(int32_t v) {
 
 }  // namespace
 
+Real fastDiv(Real a, Real b) {
+    const uint32_t ua = floatBits(a), ub = floatBits(b);
+    const uint32_t ea = (ua >> 23) & 0xFFu, eb = (ub >> 23) & 0xFFu;
+    if (ea - 1u >= 254u || eb - 1u >= 254u) {
+        return a / b;  // a zero, subnormal, infinite or NaN operand
+    }
+    // a / b = (ma / mb) 2^(ea - eb), mantissas with the implicit one in [2^23, 2^24);
+    // scaled so that the ratio is in [1, 2): biased exponent e of the quotient
+    uint32_t ma = (ua & kMantMask) | kImplicit;
+    const uint32_t mb = (ub & kMantMask) | kImplicit;
+    int32_t e = static_cast<int32_t>(ea) - static_cast<int32_t>(eb) + 127;
+    if (ma < mb) {
+        ma <<= 1;  // < 2^25
+        --e;
+    }
+    if (e < 1 || e > 253) {
+        return a / b;  // the quotient underflows or (after rounding, perhaps) overflows
+    }
+    // q = floor(ma / mb 2^24), the 1 before the point and 24 bits after it, by long
+    // division on the hardware divider, 8 bits at a time: the remainder stays below
+    // mb < 2^24, so rem << 8 fits 32 bits
+    uint32_t q = 1u;
+    uint32_t rem = ma - mb;
+    for (int k = 0; k < 3; ++k) {
+        rem <<= 8;
+        const uint32_t d = rem / mb;
+        rem -= d * mb;
+        q = (q << 8) | d;
+    }
+    // q in [2^24, 2^25): 24 significant bits and the rounding bit.  Round half up is round
+    // to nearest here: a quotient of two 24-bit mantissas is never exactly half-way between
+    // two floats (ma 2^k = (odd 25-bit) mb would make mb's odd part divide ma's, and the
+    // quotient fit 24 bits), so the bits below never matter for the direction.
+    const uint32_t mant = (q + 1u) >> 1;  // [2^23, 2^24]; 2^24 carries into the exponent
+    const uint32_t sign = (ua ^ ub) & 0x80000000u;
+    return floatFromBits(sign | ((static_cast<uint32_t>(e - 1) << 23) + mant));
+}
+
 Real fastSqrt(Real x) {
     const uint32_t u = floatBits(x);
     if ((u << 1) == 0u) {

@@ -1,4 +1,5 @@
-// Square root, inverse square root, atan2, asin, sin/cos and rounding for a core without an FPU.
+// Division, square root, inverse square root, atan2, asin, sin/cos and rounding for a core
+// without an FPU.
 //
 // On the Due's Cortex-M3 every float operation is a soft-float library call (an add ~40
 // instructions, a multiply ~30, a divide ~150), and newlib's sqrtf (bit by bit, ~310
@@ -11,6 +12,7 @@
 // ql_fastmath_run: every float32 mantissa at both exponent parities for the square roots,
 // millions of arguments for the others, against float64).
 //
+//   fastDiv(a, b)    correctly rounded: bit-identical to the IEEE division a / b
 //   fastSqrt(x)      correctly rounded: bit-identical to IEEE sqrtf for every x
 //   fastInvSqrt(x)   1/sqrt(x) within 0.53 ulp (1.0f / sqrtf(x): up to 1.5 ulp)
 //   fastAtan2(y, x)  within 0.84 ulp, and 0.5 ulp + 1.6e-8 rad, of the exact atan2; the
@@ -19,14 +21,17 @@
 //   fastSinCos(x)    both within 0.5 ulp + 2.1e-9 for |x| < 2
 //   roundHalfUp(v)   floor(v + 1/2), exact
 //
-// Zeros, subnormals, infinities and NaN take the libm function (or give the same result
-// it does), so the special-value behaviour is exactly libm's.
+// Zeros, subnormals, infinities and NaN take the libm function (or the float division),
+// or give the same result it does, so the special-value behaviour is exactly libm's.
 #pragma once
 
 #include "types.hpp"
 
 namespace quadlab {
 
+/// a / b; a result that would leave the normal range (and every zero, subnormal, infinite
+/// or NaN operand) takes the soft-float division itself.
+Real fastDiv(Real a, Real b);
 Real fastSqrt(Real x);
 Real fastInvSqrt(Real x);
 Real fastAtan2(Real y, Real x);

@@ -124,7 +124,7 @@ void FlightCore::updateVerticalSpeed(const DcmRow3& row, const ImuSample& imu, c
     const Real sonar = in.groundRange;
     if (greaterEqual(sonar, 0.0f) && !equalTo(sonar, _lastSonar)) {
         if (greaterEqual(_lastSonar, 0.0f) && in.nowUs != _lastSonarUs) {
-            const Real rate = -(sonar - _lastSonar) / (static_cast<Real>(in.nowUs - _lastSonarUs) * 1e-6f);
+            const Real rate = -fastDiv(sonar - _lastSonar, static_cast<Real>(in.nowUs - _lastSonarUs) * 1e-6f);
             _vzEst += 0.3f * (rate - _vzEst);  // complementary blend, once per sonar sample
         }
         _lastSonar = sonar;
@@ -204,7 +204,7 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
         // failsafe / landing descent: hold DESC_RATE down with a vertical-speed loop,
         // T = m (g - a_des), a_des = k (v_des - v_z); bounded to [FS_DESC_THR, 1.3] x hover
         const Real aDes = s.descentGain * (s.descentRate - _vzEst);
-        thrustBase = clampf(1.0f - aDes / kG0, s.safety.descentThrust, 1.3f) * _hover;
+        thrustBase = clampf(1.0f - fastDiv(aDes, kG0), s.safety.descentThrust, 1.3f) * _hover;
     }
 
     Real thrust = 0.0f;

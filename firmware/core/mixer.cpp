@@ -122,7 +122,7 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     }
     const Real span = hi - lo;
     if (greaterThan(span, uMax)) {
-        const Real k = uMax / span;
+        const Real k = fastDiv(uMax, span);
         for (int i = 0; i < kMotors; ++i) {
             uRp[i] *= k;
         }
@@ -171,7 +171,7 @@ MixerOutput Mixer::mix(Real thrust, Vec3 torque, Real uMax) const {
     }
     Real k = 1.0f;
     if (!equalTo(kNum, kDen)) {
-        k = clampf(kNum / kDen, 0.0f, 1.0f);
+        k = clampf(fastDiv(kNum, kDen), 0.0f, 1.0f);
     }
     o.sat.yaw = lessThan(k, 1.0f);
     // step 5

@@ -58,7 +58,7 @@ PidOutput Pid::update(Real r, Real y, Real ydot, Real dt, Real invDt, bool satur
             break;
     }
     if (_state.primed && greaterThan(s.cutoffHz, 0.0f)) {
-        const Real alpha = dt / (dt + 1.0f / (kTwoPi * s.cutoffHz));
+        const Real alpha = fastDiv(dt, dt + fastDiv(1.0f, kTwoPi * s.cutoffHz));
         _state.dFilt += alpha * (d - _state.dFilt);
     } else {  // no filter (alpha = 1), or
         _state.dFilt = d;  // the first step: the filter starts at the first sample

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "types.hpp"
+#include "fastmath.hpp"
 
 namespace quadlab {
 
@@ -51,7 +52,7 @@ public:
     /// dt measured period (s), saturated: the mixer saturated this axis (anti-windup).
     PidOutput update(Real r, Real y, Real ydot, Real dt, bool saturated) {
         const bool needInv = _settings.source != DerivativeSource::Rate && _state.primed;
-        return update(r, y, ydot, dt, needInv ? 1.0f / dt : 0.0f, saturated);
+        return update(r, y, ydot, dt, needInv ? fastDiv(1.0f, dt) : 0.0f, saturated);
     }
     /// Same with invDt = 1 / dt given (several PIDs on one period share one division: a
     /// finite-difference derivative multiplies by it instead of dividing by dt).

@@ -64,6 +64,24 @@ void testFastMath(Harness& h) {
     CHECK(h, fastSqrt(0.0f) == 0.0f && fastSqrt(4.0f) == 2.0f && isNan(fastSqrt(-1.0f)));
     CHECK(h, fastSqrt(inf) == inf && fastInvSqrt(0.25f) == 2.0f && fastInvSqrt(0.0f) == inf);
 
+    // GIVEN pairs of floats over every exponent (quotients that overflow and underflow
+    // included) and the specials WHEN fastDiv THEN bit-identical to the IEEE division
+    int divDiff = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const Real a = floatFromBits(next(seed)), b = floatFromBits(next(seed));
+        const Real q = fastDiv(a, b), ref = a / b;
+        divDiff += floatBits(q) != floatBits(ref) && !(isNan(q) && isNan(ref)) ? 1 : 0;
+    }
+    const Real divSpecial[] = {0.0f, -0.0f, 1.0f, -3.0f, 1e-40f, inf, -inf, nan, 3.4e38f, 1.2e-38f};
+    for (Real a : divSpecial) {
+        for (Real b : divSpecial) {
+            const Real q = fastDiv(a, b), ref = a / b;
+            divDiff += floatBits(q) != floatBits(ref) && !(isNan(q) && isNan(ref)) ? 1 : 0;
+        }
+    }
+    CHECK(h, divDiff == 0);
+    CHECK(h, fastDiv(1.0f, 3.0f) == 1.0f / 3.0f && fastDiv(-7.0f, 2.0f) == -3.5f);
+
     // GIVEN points all round the circle and over many magnitudes WHEN fastAtan2 THEN within
     // one ulp near pi (2.4e-7) of atan2f (each is within ~1 ulp of the exact angle)
     Real worst = 0.0f;

@@ -372,10 +372,11 @@ extern "C" {
 
 // core/fastmath over arrays (tests/test_firmware_fastmath.py measures the errors):
 // fn 0 fastSqrt(a), 1 fastInvSqrt(a), 2 fastAtan2(a, b), 3 fastAsin(a), 4 / 5 sin / cos of
-// fastSinCos(a).
+// fastSinCos(a), 6 fastDiv(a, b).
 void ql_fastmath_run(int fn, int n, const float* a, const float* b, float* out) {
     for (int i = 0; i < n; ++i) {
         switch (fn) {
+            case 6: out[i] = fastDiv(a[i], b[i]); break;
             case 0: out[i] = fastSqrt(a[i]); break;
             case 1: out[i] = fastInvSqrt(a[i]); break;
             case 2: out[i] = fastAtan2(a[i], b[i]); break;
