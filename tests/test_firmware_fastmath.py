@@ -131,3 +131,81 @@ def test_div_is_correctly_rounded(lib):
     nan = np.isnan(ref)
     assert np.array_equal(np.isnan(r), nan)
     assert np.array_equal(r[~nan].view(np.uint32), ref[~nan].view(np.uint32))
+
+
+def _norm_cases(rng, n):
+    """Vectors for the normalisation: a common scale over 30 decades, components of
+    independent scales (exponents up to ~50 bits apart, some exactly zero), and specials."""
+    m = 1_000_000
+    common = rng.normal(size=(m, n)) * 10.0 ** rng.uniform(-15, 15, (m, 1))
+    spread = rng.normal(size=(m, n)) * 10.0 ** rng.uniform(-8, 8, (m, n))
+    spread[rng.random((m, n)) < 0.1] = 0.0
+    special = [
+        [0.0] * n,
+        [-0.0] + [0.0] * (n - 1),
+        [1e-40] + [0.0] * (n - 1),  # subnormal
+        [1e-40, 1.0] + [0.0] * (n - 2),
+        [np.inf, 1.0] + [0.0] * (n - 2),
+        [np.nan, 1.0] + [0.0] * (n - 2),
+        [1e20, 1.0] + [0.0] * (n - 2),  # |v|^2 overflows float32: false
+        [3e18, -2e18] + [1e18] * (n - 2),  # near the top of the fixed-point range
+        [1e-25, 1e-26] + [0.0] * (n - 2),  # |v|^2 underflows to 0: false
+        [1e-20, 0.0] + [0.0] * (n - 2),  # |v|^2 subnormal: the float code
+        [1.0, 2.0**-70] + [0.0] * (n - 2),  # components 70 binades apart
+        [-1.0, 0.0] + [0.0] * (n - 2),
+    ]
+    return np.r_[common, spread, special].astype(np.float32)
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_normalize_within_06_ulp_and_ok_as_the_float_code(lib, n):
+    """fastNormalize3/4 against float64: each component within 0.6 ulp where the
+    fixed-point path applies, fastInvNorm4 within 0.55 ulp; elsewhere exactly the float
+    code (fastInvSqrt of the float32 sum of squares, times each component); the return value
+    is exactly the float code's `0 < n2 < inf`, and a false leaves v alone."""
+    v = _norm_cases(np.random.default_rng(4 + n), n)
+    count = v.shape[0]
+    out = np.zeros_like(v)
+    inv = np.zeros(count, np.float32)
+    ok = np.zeros(count, np.uint8)
+    lib.ql_fastnorm_run(n, count, fw.ptr(v), fw.ptr(out), fw.ptr(inv), fw.ptr(ok))
+    with np.errstate(all="ignore"):
+        n2 = v[:, 0] * v[:, 0]
+        for k in range(1, n):
+            n2 = n2 + v[:, k] * v[:, k]  # float32, left to right, as the float code
+    ok_ref = (n2 > 0) & np.isfinite(n2)
+    assert np.array_equal(ok.astype(bool), ok_ref)
+    assert np.array_equal(out[~ok_ref].view(np.uint32), v[~ok_ref].view(np.uint32))
+    a = np.abs(v.astype(np.float64))
+    e = np.where(a > 0, np.floor(np.log2(np.where(a > 0, a, 1.0))), -np.inf)
+    emax = e.max(axis=1)
+    emin = np.where(a > 0, e, np.inf).min(axis=1)
+    fast = (
+        ok_ref
+        & np.all((a == 0) | (a >= 2.0**-126), axis=1)
+        & (emax >= -60)
+        & (emax < 62)
+        & (emax - emin <= 60)
+    )
+    assert fast.mean() > 0.99 and (~fast & ok_ref).any()
+    vf = v[fast].astype(np.float64)
+    norm = np.sqrt((vf * vf).sum(axis=1, keepdims=True))
+    ref = vf / norm
+    got = out[fast].astype(np.float64)
+    zero = ref == 0
+    assert np.array_equal(got[zero].view(np.uint64), vf[zero].view(np.uint64))  # +-0 kept
+    err = np.abs(got[~zero] - ref[~zero]) / _ulp(ref[~zero])
+    assert err.max() < 0.6, err.max()  # measured 0.524 (the float code: 2.4)
+    if n == 4:
+        ref_inv = 1.0 / norm[:, 0]
+        err_inv = np.abs(inv[fast] - ref_inv) / _ulp(ref_inv)
+        assert err_inv.max() < 0.55, err_inv.max()  # measured 0.520
+        assert np.all(inv[~ok_ref] == 0.0)
+    # the float code where the fixed-point path does not apply
+    slow = ok_ref & ~fast
+    inv_slow = _run(lib, INV_SQRT, n2[slow])
+    with np.errstate(all="ignore"):
+        exp = (inv_slow[:, None] * v[slow]).astype(np.float32)
+    assert np.array_equal(out[slow].view(np.uint32), exp.view(np.uint32))
+    if n == 4:
+        assert np.array_equal(inv[slow], inv_slow)

@@ -24,23 +24,28 @@ struct RsqrtParts {
     int32_t h;   ///< x = v 4^h
 };
 
-// A positive normal x (bit pattern u) as v 4^h, and 1/sqrt(v) by three Newton steps
+// 2^31 / sqrt(v) for v = a / 2^30 in [1, 4) (a in [2^30, 2^32)), by three Newton steps
 // r <- r (3 - v r^2) / 2 from the seed: relative error 5.6 % -> 4.7e-3 -> 3.3e-5 -> 1.6e-9,
 // plus ~2e-9 of fixed-point truncation (every step truncates, so r stays below
 // 1/sqrt(v) <= 1 and 2^31 r fits 32 bits).
+inline uint32_t rsqrtQ31(uint32_t a) {
+    uint32_t r = kRsqrtSeed[(a >> 28) - 4u];
+    for (int k = 0; k < 3; ++k) {
+        const uint32_t r2 = static_cast<uint32_t>((static_cast<uint64_t>(r) * r) >> 31);    // r^2, Q31
+        const uint32_t vr2 = static_cast<uint32_t>((static_cast<uint64_t>(a) * r2) >> 31);  // v r^2, Q30
+        r = static_cast<uint32_t>((static_cast<uint64_t>(r) * (0xC0000000u - vr2)) >> 31);  // (3 - v r^2) r / 2
+    }
+    return r;
+}
+
+// A positive normal x (bit pattern u) as v 4^h, and 1/sqrt(v) (rsqrtQ31).
 inline RsqrtParts rsqrtParts(uint32_t u) {
     const int32_t e = static_cast<int32_t>(u >> 23) - 127;
     const uint32_t odd = static_cast<uint32_t>(e) & 1u;
     RsqrtParts o;
     o.h = (e - static_cast<int32_t>(odd)) / 2;
     o.a = ((u & kMantMask) | kImplicit) << (7u + odd);
-    uint32_t r = kRsqrtSeed[(o.a >> 28) - 4u];
-    for (int k = 0; k < 3; ++k) {
-        const uint32_t r2 = static_cast<uint32_t>((static_cast<uint64_t>(r) * r) >> 31);     // r^2, Q31
-        const uint32_t vr2 = static_cast<uint32_t>((static_cast<uint64_t>(o.a) * r2) >> 31);  // v r^2, Q30
-        r = static_cast<uint32_t>((static_cast<uint64_t>(r) * (0xC0000000u - vr2)) >> 31);   // (3 - v r^2) r / 2
-    }
-    o.r = r;
+    o.r = rsqrtQ31(o.a);
     return o;
 }
 
@@ -160,6 +165,105 @@ Real fastInvSqrt(Real x) {
     // 1/sqrt(x) = (r / 2^31) 2^-h with r / 2^31 in (1/2, 1): round r to 24 bits
     const uint32_t mant = (p.r + 64u) >> 7;  // [2^23, 2^24]
     return floatFromBits((static_cast<uint32_t>(125 - p.h) << 23) + mant);
+}
+
+namespace {
+
+// The float32 code the fixed-point normalisation stands for, used where it does not apply:
+// n2 = v0^2 + v1^2 + ... (left to right), false unless 0 < n2 < inf, then v_i = inv v_i.
+bool normalizeFloat(Real* v, int n, Real* invNorm) {
+    Real n2 = v[0] * v[0];
+    for (int i = 1; i < n; ++i) {
+        n2 += v[i] * v[i];
+    }
+    if (floatBits(n2) - 1u >= 0x7F7FFFFFu) {  // not 0 < n2 < inf: +0, inf or NaN
+        return false;
+    }
+    const Real inv = fastInvSqrt(n2);
+    for (int i = 0; i < n; ++i) {
+        v[i] = inv * v[i];
+    }
+    if (invNorm != nullptr) {
+        *invNorm = inv;
+    }
+    return true;
+}
+
+// v / |v| (scale = true) and/or 1/|v| (invNorm != nullptr), n = 3 or 4, on the integer
+// mantissas.  With biased exponents e_i and mantissas m_i (implicit one, [2^23, 2^24)),
+// emax the largest exponent and d_i = emax - e_i:
+//   |v|^2 = 2^(2 (emax - 150) - 14) S,  S = sum (m_i 2^7 >> d_i)^2  in [2^60, 2^64)
+// (each term below 2^62; the shift truncates only terms 2^-32 of the largest or smaller:
+// S is exact to 2^-36).  S 4^k with k = [S < 2^62] puts the top 32 bits a in [2^30, 2^32),
+// i.e. v = a / 2^30 in [1, 4) and |v| = sqrt(v) 2^(emax - 126 - k); with r = 2^31 / sqrt(v)
+// (rsqrtQ31), 1/|v| = (r / 2^31) 2^-(emax - 126 - k) and
+//   v_i / |v| = m_i r 2^(e_i - emax + k - 55),
+// a 24 x 32-bit product rounded once to 24 bits.
+// The fast path needs every component normal or zero, one non-zero, |v_i| < 2^62 and
+// >= 2^-60 for the largest (so the float32 n2 would be normal and finite: the same answer
+// as normalizeFloat's test), and the smallest non-zero within 2^-60 of the largest (its
+// quotient stays a normal float); anything else takes normalizeFloat.
+bool normalizeFixed(Real* v, int n, bool scale, Real* invNorm) {
+    uint32_t u[4];
+    uint32_t emax = 0u;
+    bool special = false;
+    for (int i = 0; i < n; ++i) {
+        u[i] = floatBits(v[i]) & 0x7FFFFFFFu;
+        special = special || (u[i] - 1u < kMantMask) || u[i] >= 0x7F800000u;  // subnormal, inf, NaN
+        const uint32_t e = u[i] >> 23;
+        emax = e > emax ? e : emax;
+    }
+    if (special || emax - 67u > 188u - 67u) {
+        return normalizeFloat(v, n, invNorm);  // |v|'s largest component outside [2^-60, 2^62)
+    }
+    uint64_t sum = 0u;
+    for (int i = 0; i < n; ++i) {
+        const uint32_t e = u[i] >> 23;
+        if (e == 0u) {
+            continue;  // a zero
+        }
+        const uint32_t d = emax - e;
+        if (d > 60u) {
+            return normalizeFloat(v, n, invNorm);
+        }
+        const uint32_t m = ((u[i] & kMantMask) | kImplicit) << 7;  // [2^30, 2^31)
+        const uint32_t ms = d < 32u ? m >> d : 0u;
+        sum += static_cast<uint64_t>(ms) * ms;
+    }
+    const uint32_t k = sum < (uint64_t{1} << 62) ? 1u : 0u;
+    const uint32_t a = static_cast<uint32_t>((sum << (2u * k)) >> 32);
+    const uint32_t r = rsqrtQ31(a);
+    const int32_t h = static_cast<int32_t>(emax) - 126 - static_cast<int32_t>(k);  // |v| = sqrt(v) 2^h
+    if (invNorm != nullptr) {
+        // (r / 2^31) 2^-h with r / 2^31 in (1/2, 1]: r rounded to 24 bits, as fastInvSqrt
+        *invNorm = floatFromBits((static_cast<uint32_t>(125 - h) << 23) + ((r + 64u) >> 7));
+    }
+    if (scale) {
+        for (int i = 0; i < n; ++i) {
+            const uint32_t e = u[i] >> 23;
+            if (e == 0u) {
+                continue;  // +-0 / |v| = +-0
+            }
+            const uint64_t p = static_cast<uint64_t>((u[i] & kMantMask) | kImplicit) * r;  // [2^53, 2^55)
+            // (p / 2^24) 2^-(31 + emax - e - k): floatFromFixed rounds the 30-31 bits to 24
+            const Real q = floatFromFixed(static_cast<uint32_t>(p >> 24),
+                                          31 + static_cast<int32_t>(emax - e) - static_cast<int32_t>(k));
+            v[i] = (floatBits(v[i]) >> 31) != 0u ? -q : q;
+        }
+    }
+    return true;
+}
+
+}  // namespace
+
+bool fastNormalize3(Real v[3]) { return normalizeFixed(v, 3, true, nullptr); }
+
+bool fastNormalize4(Real v[4]) { return normalizeFixed(v, 4, true, nullptr); }
+
+Real fastInvNorm4(const Real v[4]) {
+    Real w[4] = {v[0], v[1], v[2], v[3]};
+    Real inv = 0.0f;
+    return normalizeFixed(w, 4, false, &inv) ? inv : 0.0f;
 }
 
 Real fastAtan2(Real y, Real x) {

@@ -15,6 +15,9 @@
 //   fastDiv(a, b)    correctly rounded: bit-identical to the IEEE division a / b
 //   fastSqrt(x)      correctly rounded: bit-identical to IEEE sqrtf for every x
 //   fastInvSqrt(x)   1/sqrt(x) within 0.53 ulp (1.0f / sqrtf(x): up to 1.5 ulp)
+//   fastNormalize3/4(v)  v / |v| in place, each component within 0.6 ulp; false (v kept)
+//                    exactly when the float32 sum of squares is zero or not finite
+//   fastInvNorm4(v)  1 / |v| within 0.55 ulp, 0 where fastNormalize4 would say false
 //   fastAtan2(y, x)  within 0.84 ulp, and 0.5 ulp + 1.6e-8 rad, of the exact atan2; the
 //                    direct octant (|y| <= |x|, x > 0) keeps a small angle's relative precision
 //   fastAsin(s)      atan2(s, sqrt(1 - s^2)): within 1.5 ulp of asin(s)
@@ -34,6 +37,23 @@ namespace quadlab {
 Real fastDiv(Real a, Real b);
 Real fastSqrt(Real x);
 Real fastInvSqrt(Real x);
+/// v / |v| in place for a 3- or 4-vector, from the integer mantissas (the sum of squares
+/// without rounding, 1/sqrt in fixed point, one rounding per component).  False, v left
+/// alone, exactly when the float32 v0^2 + v1^2 + ... would be zero or not finite (what
+/// the float code `n2 > 0 && isFinite(n2)` tests); subnormal, infinite or NaN components
+/// and extreme ranges take that float code (fastInvSqrt(n2) times each component).
+bool fastNormalize3(Real v[3]);
+bool fastNormalize4(Real v[4]);
+inline bool fastNormalize(Vec3& v) {
+    Real t[3] = {v.x, v.y, v.z};
+    if (!fastNormalize3(t)) {
+        return false;
+    }
+    v = {t[0], t[1], t[2]};
+    return true;
+}
+/// 1 / |v| of a 4-vector the same way; 0 where fastNormalize4 would return false.
+Real fastInvNorm4(const Real v[4]);
 Real fastAtan2(Real y, Real x);
 Real fastAsin(Real s);
 /// sin and cos of x at once; |x| < 2 (half-angles of attitudes) in fixed point, within

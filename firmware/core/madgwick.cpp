@@ -4,30 +4,6 @@
 
 namespace quadlab {
 
-namespace {
-
-// Returns false (and leaves v alone) for a zero or non-finite vector.
-bool normalise(Vec3& v) {
-    const Real n2 = dot(v, v);
-    if (!greaterThan(n2, 0.0f) || !isFinite(n2)) {
-        return false;
-    }
-    const Real inv = fastInvSqrt(n2);
-    v = inv * v;
-    return true;
-}
-
-// 1 / |g| of a gradient quaternion, 0 if it is zero or not finite (no correction this step).
-Real gradInvNorm(const Quat& g) {
-    const Real n2 = g.w * g.w + g.x * g.x + g.y * g.y + g.z * g.z;
-    if (!greaterThan(n2, 0.0f) || !isFinite(n2)) {
-        return 0.0f;
-    }
-    return fastInvSqrt(n2);
-}
-
-}  // namespace
-
 void Madgwick::init(const MadgwickSettings& settings, const Quat& q0) {
     _settings = settings;
     _state.q = quatNormalize(q0);
@@ -55,7 +31,7 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
     Quat g{0.0f, 0.0f, 0.0f, 0.0f};  // grad / 2
     Real gInv = 0.0f;                // 1 / |grad / 2|: qdot_eps = gInv g; 0 = no step
     Vec3 a = accel;
-    if (normalise(a)) {
+    if (fastNormalize(a)) {  // a / |a|; false for a zero or non-finite |a|^2
         const Real q1q3 = q1 * q3, q2q4 = q2 * q4, q1q2 = q1 * q2, q3q4 = q3 * q4;
         const Real q2q2 = q2 * q2, q3q3 = q3 * q3;
         const Real t1 = q2q4 - q1q3;          // (R^T e_z)_x / 2
@@ -71,7 +47,7 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
              q4 * f2 - q1 * f1 - q3 * f3x2,
              q2 * f1 + q3 * f2};
         Vec3 m = mag;
-        if (useMag && normalise(m)) {
+        if (useMag && fastNormalize(m)) {
             const Real q1q4 = q1 * q4, q2q3 = q2 * q3, q4q4 = q4 * q4;
             const Real u1 = 0.5f - q3q3 - q4q4;
             const Real u2 = q2q3 - q1q4;
@@ -96,7 +72,8 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
             g.y += (bxq2 + bzq4) * f5 + (bxq1 - twice(bzq3)) * f6 - (twice(bxq3) + bzq1) * f4;
             g.z += (bzq2 - twice(bxq4)) * f4 + (bzq3 - bxq1) * f5 + bxq2 * f6;
         }
-        gInv = gradInvNorm(g);  // eq. 43: qdot_eps = grad / |grad|
+        const Real gv[4] = {g.w, g.x, g.y, g.z};
+        gInv = fastInvNorm4(gv);  // eq. 43: qdot_eps = grad / |grad|; 0: zero or not finite
         if (isZero(gInv)) {
             g = {0.0f, 0.0f, 0.0f, 0.0f};
         }
@@ -123,11 +100,10 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
     const Real p2 = q2 + (q1 * wx + q3 * wz - q4 * wy) - bdt * g.x;
     const Real p3 = q3 + (q1 * wy - q2 * wz + q4 * wx) - bdt * g.y;
     const Real p4 = q4 + (q1 * wz + q2 * wy - q3 * wx) - bdt * g.z;
-    const Real n2 = p1 * p1 + p2 * p2 + p3 * p3 + p4 * p4;
-    if (greaterThan(n2, 0.0f) && isFinite(n2)) {
-        const Real r = fastInvSqrt(n2);  // renormalise (ERRATA 3.24)
+    Real p[4] = {p1, p2, p3, p4};
+    if (fastNormalize4(p)) {  // renormalise (ERRATA 3.24); false: a zero or non-finite |p|^2
         // back to body -> NED: q_nb = [-x, w, -z, y] of q_wb
-        _state.q = {-p2 * r, p1 * r, -p4 * r, p3 * r};
+        _state.q = {-p[1], p[0], -p[3], p[2]};
     }
 }
 

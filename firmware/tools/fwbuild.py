@@ -97,6 +97,7 @@ def load_shim() -> ctypes.CDLL:
         "ql_angle_run": ([_F, c_int, _F, _F, _F, _F, _U8, _F], None),
         "ql_euler_rates": ([_F, _F, _F], None),
         "ql_fastmath_run": ([c_int, c_int, _F, _F, _F], None),
+        "ql_fastnorm_run": ([c_int, c_int, _F, _F, _F, _U8], None),
         "ql_thesis_chain_run": ([_F, _F, _F, c_int, _F, _F, _F, _F, _F, _F, _F], c_int),
         "ql_param_count": ([], c_int),
         "ql_param_name": ([c_int], ctypes.c_char_p),

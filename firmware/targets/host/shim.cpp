@@ -387,4 +387,20 @@ void ql_fastmath_run(int fn, int n, const float* a, const float* b, float* out) 
     }
 }
 
+// fastNormalize3 / fastNormalize4 (n = 3 / 4) over `count` vectors v (row-major): out the
+// result (v itself where it returns false), ok its return value; inv fastInvNorm4 (n = 4).
+void ql_fastnorm_run(int n, int count, const float* v, float* out, float* inv, unsigned char* ok) {
+    for (int i = 0; i < count; ++i) {
+        Real t[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        for (int k = 0; k < n; ++k) t[k] = v[n * i + k];
+        if (n == 4) {
+            inv[i] = fastInvNorm4(t);
+            ok[i] = fastNormalize4(t) ? 1 : 0;
+        } else {
+            ok[i] = fastNormalize3(t) ? 1 : 0;
+        }
+        for (int k = 0; k < n; ++k) out[n * i + k] = t[k];
+    }
+}
+
 }  // extern "C"
