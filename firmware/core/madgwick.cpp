@@ -37,19 +37,17 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
         const Real t1 = q2q4 - q1q3;          // (R^T e_z)_x / 2
         const Real t2 = q1q2 + q3q4;          // (R^T e_z)_y / 2
         const Real t3 = 0.5f - q2q2 - q3q3;   // (R^T e_z)_z / 2
-        // eq. 25 (d = [0,0,1]) and eq. 26: grad/2 = J_g^T f_g / 2
-        const Real f1 = twice(t1) - a.x;
-        const Real f2 = twice(t2) - a.y;
-        const Real f3 = twice(t3) - a.z;
-        const Real f3x2 = twice(f3);
-        g = {q2 * f2 - q3 * f1,
-             q4 * f1 + q1 * f2 - q2 * f3x2,
-             q4 * f2 - q1 * f1 - q3 * f3x2,
-             q2 * f1 + q3 * f2};
+        // eq. 25 (d = [0,0,1]): f_g = 2 c3 - a, c3 = (t1, t2, t3)
+        Vec3 fg = {twice(t1) - a.x, twice(t2) - a.y, twice(t3) - a.z};
+        // eq. 26 as grad/2 = J_g^T f_g / 2 = A(f_g), with the linear map
+        //   A(v) = (d(2 c3)/dq)^T v / 2 = [q2 v2 - q3 v1, q4 v1 + q1 v2 - 2 q2 v3,
+        //                                  q4 v2 - q1 v1 - 2 q3 v3, q2 v1 + q3 v2]
+        Vec3 fbx{0.0f, 0.0f, 0.0f};  // b_x f_b (MARG)
+        bool field = false;
         Vec3 m = mag;
         if (useMag && fastNormalize(m)) {
             const Real q1q4 = q1 * q4, q2q3 = q2 * q3, q4q4 = q4 * q4;
-            const Real u1 = 0.5f - q3q3 - q4q4;
+            const Real u1 = 0.5f - q3q3 - q4q4;  // c1 = (u1, u2, u3) = R^T e_x / 2
             const Real u2 = q2q3 - q1q4;
             const Real u3 = q1q3 + q2q4;
             // eq. 45: h = q (x) m (x) q* = 2 H; eq. 46: b = [|h_xy|, 0, h_z] = 2 [Bx, 0, Bz]
@@ -57,20 +55,31 @@ void Madgwick::update(Vec3 gyro, Vec3 accel, Vec3 mag, bool useMag, Real dt) {
             const Real hy = m.x * (q2q3 + q1q4) + m.y * (0.5f - q2q2 - q4q4) + m.z * (q3q4 - q1q2);
             const Real hz = m.x * t1 + m.y * t2 + m.z * t3;
             const Real bX = fastSqrt(hx * hx + hy * hy);  // bx / 2
-            const Real bZ = hz;                        // bz / 2
-            const Real bx = twice(bX), bz = twice(bZ);    // the report's b_x, b_z
+            const Real bx = twice(bX), bz = twice(hz);    // the report's b_x, b_z
             const Real bx2 = twice(bx), bz2 = twice(bz);  // 2 b_x, 2 b_z
-            // eq. 29 (d = [bx,0,bz]): f_b = 2 bx (row) + 2 bz (row) - m
-            const Real f4 = bx2 * u1 + bz2 * t1 - m.x;
-            const Real f5 = bx2 * u2 + bz2 * t2 - m.y;
-            const Real f6 = bx2 * u3 + bz2 * t3 - m.z;
-            // eq. 30: grad/2 += J_b^T f_b / 2
-            const Real bxq1 = bx * q1, bxq2 = bx * q2, bxq3 = bx * q3, bxq4 = bx * q4;
-            const Real bzq1 = bz * q1, bzq2 = bz * q2, bzq3 = bz * q3, bzq4 = bz * q4;
-            g.w += (bzq2 - bxq4) * f5 + bxq3 * f6 - bzq3 * f4;
-            g.x += bzq4 * f4 + (bxq3 + bzq1) * f5 + (bxq4 - twice(bzq2)) * f6;
-            g.y += (bxq2 + bzq4) * f5 + (bxq1 - twice(bzq3)) * f6 - (twice(bxq3) + bzq1) * f4;
-            g.z += (bzq2 - twice(bxq4)) * f4 + (bzq3 - bxq1) * f5 + bxq2 * f6;
+            // eq. 29 (d = [bx,0,bz]): f_b = 2 b_x c1 + 2 b_z c3 - m
+            const Vec3 fb = {bx2 * u1 + bz2 * t1 - m.x, bx2 * u2 + bz2 * t2 - m.y, bx2 * u3 + bz2 * t3 - m.z};
+            // eq. 30: J_b = b_x d(2 c1)/dq + b_z d(2 c3)/dq (b held constant), so
+            //   J_b^T f_b / 2 = b_z A(f_b) + B(b_x f_b),
+            //   B(v) = (d(2 c1)/dq)^T v / 2 = [q3 v3 - q4 v2, q3 v2 + q4 v3,
+            //                                  q2 v2 + q1 v3 - 2 q3 v1, q2 v3 - q1 v2 - 2 q4 v1];
+            // A is linear: A(f_g) + b_z A(f_b) = A(f_g + b_z f_b), one A for both sensors
+            // (the same sum as eqs. 31-34, in 26 multiplies and 19 adds instead of 30 and 26)
+            fg = fg + bz * fb;
+            fbx = bx * fb;
+            field = true;
+        }
+        const Real v3x2 = twice(fg.z);
+        g = {q2 * fg.y - q3 * fg.x,
+             q4 * fg.x + q1 * fg.y - q2 * v3x2,
+             q4 * fg.y - q1 * fg.x - q3 * v3x2,
+             q2 * fg.x + q3 * fg.y};
+        if (field) {
+            const Real w1x2 = twice(fbx.x);
+            g.w += q3 * fbx.z - q4 * fbx.y;
+            g.x += q3 * fbx.y + q4 * fbx.z;
+            g.y += q2 * fbx.y + q1 * fbx.z - q3 * w1x2;
+            g.z += q2 * fbx.z - q1 * fbx.y - q4 * w1x2;
         }
         const Real gv[4] = {g.w, g.x, g.y, g.z};
         gInv = fastInvNorm4(gv);  // eq. 43: qdot_eps = grad / |grad|; 0: zero or not finite
