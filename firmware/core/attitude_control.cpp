@@ -106,9 +106,18 @@ ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 om
 
 ControlOutput CascadedController::update(const Quat& qSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt,
                                          const MixerSaturation& sat) {
-    // Attitude error in the body frame, q_e = q* (x) q_sp; the shortest way round
-    // (q and -q are one attitude: the antipodal case gives the same command).
-    Quat qe = quatMul(quatConj(q), qSp);
+    // attitude error in the body frame, q_e = q* (x) q_sp
+    return fromError(quatMul(quatConj(q), qSp), euler, omega_b, dt, sat);
+}
+
+ControlOutput CascadedController::updateEuler(Vec3 eulerSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt,
+                                              const MixerSaturation& sat) {
+    return fromError(quatConjMulEuler(q, eulerSp.x, eulerSp.y, eulerSp.z), euler, omega_b, dt, sat);
+}
+
+ControlOutput CascadedController::fromError(Quat qe, Vec3 euler, Vec3 omega_b, Real dt, const MixerSaturation& sat) {
+    // the shortest way round (q and -q are one attitude: the antipodal case gives the same
+    // command)
     if (lessThan(qe.w, 0.0f)) {
         qe = {-qe.w, -qe.x, -qe.y, -qe.z};
     }

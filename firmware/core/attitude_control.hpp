@@ -83,9 +83,16 @@ public:
     /// Same with the Euler angles of q already computed (reported in ControlOutput::euler).
     ControlOutput update(const Quat& qSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt,
                          const MixerSaturation& sat);
+    /// Same with the setpoint as ZYX Euler angles (rad), what the flight loop has: the error
+    /// q* (x) q_sp is formed without q_sp (quatConjMulEuler; equal up to float rounding).
+    ControlOutput updateEuler(Vec3 eulerSp, const Quat& q, Vec3 euler, Vec3 omega_b, Real dt,
+                              const MixerSaturation& sat);
     Pid& pid(int axis) { return _rate[axis]; }
 
 private:
+    /// The angle and rate loops from the attitude error q_e = q* (x) q_sp.
+    ControlOutput fromError(Quat qe, Vec3 euler, Vec3 omega_b, Real dt, const MixerSaturation& sat);
+
     CascadedSettings _settings{};
     Pid _rate[3];
 };

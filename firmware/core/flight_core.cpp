@@ -212,7 +212,7 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
     if (armedNow) {
         // 5. attitude controller -> torque (N m); the yaw PID wraps its error itself
         if (s.useCascaded) {
-            c = _cascaded.update(quatFromEuler(sp.x, sp.y, sp.z), q, euler, imu.gyro, dt, _out.sat);
+            c = _cascaded.updateEuler(sp, q, euler, imu.gyro, dt, _out.sat);
         } else {
             c = _thesis.update(sp, row, euler, imu.gyro, dt, _out.sat);
         }

@@ -62,6 +62,24 @@ Quat quatFromEuler(Real roll, Real pitch, Real yaw) {
             cr * cp * sy - sr * sp * cy};
 }
 
+Quat quatConjMulEuler(const Quat& q, Real roll, Real pitch, Real yaw) {
+    // q* (x) (qz (x) qy (x) qx) = ((q* (x) qz) (x) qy) (x) qx by associativity.  A product
+    // with a rotation about one axis, [c, s e_k], has four non-zero terms per component
+    // pair: 8 multiplies and 4 adds, so the three cost 24 and 12 (quatFromEuler then
+    // quatMul: 28 and 16).
+    Real cr, sr, cp, sp, cy, sy;  // fixed-point sin/cos (core/fastmath.hpp), as quatFromEuler
+    fastSinCos(halve(roll), sr, cr);
+    fastSinCos(halve(pitch), sp, cp);
+    fastSinCos(halve(yaw), sy, cy);
+    const Real w = q.w, x = -q.x, y = -q.y, z = -q.z;  // q*
+    // (x) [cy, 0, 0, sy]
+    const Quat a{w * cy - z * sy, x * cy + y * sy, y * cy - x * sy, w * sy + z * cy};
+    // (x) [cp, 0, sp, 0]
+    const Quat b{a.w * cp - a.y * sp, a.x * cp - a.z * sp, a.w * sp + a.y * cp, a.x * sp + a.z * cp};
+    // (x) [cr, sr, 0, 0]
+    return {b.w * cr - b.x * sr, b.w * sr + b.x * cr, b.y * cr + b.z * sr, b.z * cr - b.y * sr};
+}
+
 Vec3 quatToEuler(const Quat& q) { return quatToEuler(q, quatDcmRow3(q)); }
 
 Vec3 quatToEuler(const Quat& q, const DcmRow3& row) {

@@ -47,6 +47,10 @@ Quat quatFromAxisAngle(Vec3 axis, Real angle);
 /// ZYX Euler (rad): q = qz(yaw) (x) qy(pitch) (x) qx(roll)  (thesis 2.1 as printed).
 Quat quatFromEuler(Real roll, Real pitch, Real yaw);
 
+/// q* (x) quatFromEuler(roll, pitch, yaw): the attitude error of an Euler setpoint (the
+/// cascade's), without forming the setpoint quaternion.
+Quat quatConjMulEuler(const Quat& q, Real roll, Real pitch, Real yaw);
+
 /// The third row of R_nb(q), the NED z components of the body axes: for a unit q (ZYX)
 /// r20 = -sin(pitch), r21 = sin(roll) cos(pitch), r22 = cos(roll) cos(pitch).  The Euler
 /// conversion, the tilt cosine, the trig-free Euler rates and the vertical-speed estimate

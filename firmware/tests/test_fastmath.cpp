@@ -82,6 +82,53 @@ void testFastMath(Harness& h) {
     CHECK(h, divDiff == 0);
     CHECK(h, fastDiv(1.0f, 3.0f) == 1.0f / 3.0f && fastDiv(-7.0f, 2.0f) == -3.5f);
 
+    // GIVEN vectors over many magnitudes (zero components included) WHEN fastNormalize3/4
+    // THEN unit length to rounding and each component within 4e-7 relative of v / |v| in
+    // float (a subnormal |v|^2: exactly the float code); zero, non-finite and overflowing
+    // |v|^2 give false and leave v alone
+    int normBad = 0;
+    for (int i = 0; i < 2000; ++i) {
+        const Real mag = floatFromBits(0x1F000000u + next(seed) % 0x40000000u);  // 2^-65 .. 2^63
+        Real v[4];
+        Real n2 = 0.0f;
+        for (Real& c : v) {
+            c = (next(seed) % 8u == 0u) ? 0.0f : mag * (static_cast<Real>(next(seed) % 20001u) - 10000.0f) * 1e-4f;
+        }
+        for (int n = 3; n <= 4; ++n) {
+            Real w[4] = {v[0], v[1], v[2], v[3]};
+            n2 = 0.0f;
+            for (int k = 0; k < n; ++k) n2 += v[k] * v[k];
+            const bool okRef = n2 > 0.0f && n2 - n2 == 0.0f;
+            const bool ok = n == 3 ? fastNormalize3(w) : fastNormalize4(w);
+            normBad += ok != okRef ? 1 : 0;
+            if (!ok) {
+                for (int k = 0; k < n; ++k) normBad += floatBits(w[k]) != floatBits(v[k]) ? 1 : 0;
+                continue;
+            }
+            const Real inv = 1.0f / sqrtf(n2);
+            if (n2 < 1.17549435e-38f) {  // |v|^2 subnormal: the float code itself, bit for bit
+                for (int k = 0; k < n; ++k) normBad += floatBits(w[k]) != floatBits(inv * v[k]) ? 1 : 0;
+                continue;
+            }
+            Real len2 = 0.0f;
+            for (int k = 0; k < n; ++k) {
+                len2 += w[k] * w[k];
+                const Real ref = v[k] * inv;
+                normBad += fabsf(w[k] - ref) > 4e-7f * fabsf(ref) ? 1 : 0;
+            }
+            normBad += fabsf(len2 - 1.0f) > 5e-7f ? 1 : 0;
+            if (n == 4) {
+                normBad += fabsf(fastInvNorm4(v) - inv) > 3e-7f * inv ? 1 : 0;
+            }
+        }
+    }
+    CHECK(h, normBad == 0);
+    Real zero4[4] = {0.0f, -0.0f, 0.0f, 0.0f}, big3[3] = {1e20f, 0.0f, 0.0f}, nan3[3] = {nan, 1.0f, 0.0f};
+    CHECK(h, !fastNormalize4(zero4) && fastInvNorm4(zero4) == 0.0f && !fastNormalize3(big3) && !fastNormalize3(nan3));
+    CHECK(h, big3[0] == 1e20f && isNan(nan3[0]));
+    Real e3[3] = {0.0f, -3.0f, 4.0f};
+    CHECK(h, fastNormalize3(e3) && e3[0] == 0.0f && e3[1] == -0.6f && e3[2] == 0.8f);
+
     // GIVEN points all round the circle and over many magnitudes WHEN fastAtan2 THEN within
     // one ulp near pi (2.4e-7) of atan2f (each is within ~1 ulp of the exact angle)
     Real worst = 0.0f;

@@ -22,6 +22,24 @@ void testQuat(Harness& h) {
     CHECK_NEAR(h, e.x, 0.3f, 2e-6f);
     CHECK_NEAR(h, e.y, -0.2f, 2e-6f);
     CHECK_NEAR(h, e.z, 2.5f, 2e-6f);
+    // the shared third row of R and the Euler angles from it: bit-identical to quatToEuler(q)
+    const Quat qg = quatNormalize({0.6f, -0.3f, 0.5f, 0.2f});
+    const DcmRow3 row = quatDcmRow3(qg);
+    Real rg[9];
+    quatToDcm(qg, rg);
+    CHECK_NEAR(h, row.r20, rg[6], 2e-7f);
+    CHECK_NEAR(h, row.r21, rg[7], 2e-7f);
+    CHECK_NEAR(h, row.r22, rg[8], 2e-7f);
+    const Vec3 ea = quatToEuler(qg), eb = quatToEuler(qg, row);
+    CHECK(h, floatBits(ea.x) == floatBits(eb.x) && floatBits(ea.y) == floatBits(eb.y) &&
+                 floatBits(ea.z) == floatBits(eb.z));
+    // the attitude error of an Euler setpoint: q* (x) q_sp without q_sp, to rounding
+    const Quat qe = quatConjMulEuler(qg, 0.3f, -0.2f, 2.5f);
+    const Quat qr2 = quatMul(quatConj(qg), q);
+    CHECK_NEAR(h, qe.w, qr2.w, 4e-7f);
+    CHECK_NEAR(h, qe.x, qr2.x, 4e-7f);
+    CHECK_NEAR(h, qe.y, qr2.y, 4e-7f);
+    CHECK_NEAR(h, qe.z, qr2.z, 4e-7f);
     // level reads roll 0 (ERRATA 3.16)
     const Vec3 e0 = quatToEuler(kQuatIdentity);
     CHECK(h, e0.x == 0.0f && e0.y == 0.0f && e0.z == 0.0f);

@@ -297,7 +297,7 @@ int ql_thesis_chain_run(const float* ctl, const float* geom, const float* escSt,
     MixerSaturation sat;
     for (int k = 0; k < n; ++k) {
         const Vec3 e = toVec(sp + 4 * k);
-        ControlOutput o = cascade ? cc.update(quatFromEuler(e.x, e.y, e.z), toQuat(q + 4 * k), toVec(omega + 3 * k), dt[k], sat)
+        ControlOutput o = cascade ? cc.updateEuler(e, toQuat(q + 4 * k), quatToEuler(toQuat(q + 4 * k)), toVec(omega + 3 * k), dt[k], sat)
                                   : c.update(e, toQuat(q + 4 * k), toVec(omega + 3 * k), dt[k], sat);
         const float spT = sp[4 * k + 3];
         const float base = (spT - spT == 0.0f) ? spT : hover;  // NaN -> hover
