@@ -171,7 +171,7 @@ namespace {
 
 // The float32 code the fixed-point normalisation stands for, used where it does not apply:
 // n2 = v0^2 + v1^2 + ... (left to right), false unless 0 < n2 < inf, then v_i = inv v_i.
-bool normalizeFloat(Real* v, int n, Real* invNorm) {
+__attribute__((noinline)) bool normalizeFloat(Real* v, int n, Real* invNorm) {  // the cold path
     Real n2 = v[0] * v[0];
     for (int i = 1; i < n; ++i) {
         n2 += v[i] * v[i];
@@ -203,10 +203,14 @@ bool normalizeFloat(Real* v, int n, Real* invNorm) {
 // >= 2^-60 for the largest (so the float32 n2 would be normal and finite: the same answer
 // as normalizeFloat's test), and the smallest non-zero within 2^-60 of the largest (its
 // quotient stays a normal float); anything else takes normalizeFloat.
-bool normalizeFixed(Real* v, int n, bool scale, Real* invNorm) {
-    uint32_t u[4];
+// n is a template parameter so that GCC unrolls the three loops (~40 instructions a call
+// less than loops over a run-time n); one body per n (noinline), the float code out of line.
+template <int n>
+__attribute__((noinline)) bool normalizeFixed(Real* v, bool scale, Real* invNorm) {
+    uint32_t u[n];
     uint32_t emax = 0u;
     bool special = false;
+#pragma GCC unroll 4
     for (int i = 0; i < n; ++i) {
         u[i] = floatBits(v[i]) & 0x7FFFFFFFu;
         special = special || (u[i] - 1u < kMantMask) || u[i] >= 0x7F800000u;  // subnormal, inf, NaN
@@ -217,6 +221,7 @@ bool normalizeFixed(Real* v, int n, bool scale, Real* invNorm) {
         return normalizeFloat(v, n, invNorm);  // |v|'s largest component outside [2^-60, 2^62)
     }
     uint64_t sum = 0u;
+#pragma GCC unroll 4
     for (int i = 0; i < n; ++i) {
         const uint32_t e = u[i] >> 23;
         if (e == 0u) {
@@ -239,6 +244,7 @@ bool normalizeFixed(Real* v, int n, bool scale, Real* invNorm) {
         *invNorm = floatFromBits((static_cast<uint32_t>(125 - h) << 23) + ((r + 64u) >> 7));
     }
     if (scale) {
+#pragma GCC unroll 4
         for (int i = 0; i < n; ++i) {
             const uint32_t e = u[i] >> 23;
             if (e == 0u) {
@@ -256,14 +262,14 @@ bool normalizeFixed(Real* v, int n, bool scale, Real* invNorm) {
 
 }  // namespace
 
-bool fastNormalize3(Real v[3]) { return normalizeFixed(v, 3, true, nullptr); }
+bool fastNormalize3(Real v[3]) { return normalizeFixed<3>(v, true, nullptr); }
 
-bool fastNormalize4(Real v[4]) { return normalizeFixed(v, 4, true, nullptr); }
+bool fastNormalize4(Real v[4]) { return normalizeFixed<4>(v, true, nullptr); }
 
 Real fastInvNorm4(const Real v[4]) {
     Real w[4] = {v[0], v[1], v[2], v[3]};
     Real inv = 0.0f;
-    return normalizeFixed(w, 4, false, &inv) ? inv : 0.0f;
+    return normalizeFixed<4>(w, false, &inv) ? inv : 0.0f;
 }
 
 Real fastAtan2(Real y, Real x) {
