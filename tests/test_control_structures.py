@@ -23,9 +23,9 @@ def _tick(af, q, omega, sp):
     cc, cn = controller_coefficients(af), derive(af, 1e-3)
     cs = np.zeros(NCS)
     controller_reset(cs)
-    pwm, cmd, scr = np.zeros(4), np.zeros(20), np.zeros(24)
+    pwm, cmd = np.zeros(4), np.zeros(20)
     controller_tick(cc, cn, cs, np.asarray(q, float), np.asarray(omega, float), np.asarray(sp, float),
-                    16.0, 0.002, pwm, cmd, scr)
+                    16.0, 0.002, pwm, cmd)
     return pwm, cmd
 
 
@@ -172,10 +172,10 @@ def test_integrators_reset_at_low_throttle(f450):
     cc, cn = controller_coefficients(af), derive(af, 1e-3)
     cs = np.zeros(NCS)
     controller_reset(cs)
-    pwm, cmd, scr = np.zeros(4), np.zeros(20), np.zeros(24)
+    pwm, cmd = np.zeros(4), np.zeros(20)
     for thrust in (9.0, 9.0, 2.0):
         controller_tick(cc, cn, cs, np.array([1.0, 0, 0, 0]), np.zeros(3),
-                        np.array([0.2, 0.0, 0.0, thrust]), 16.0, 0.002, pwm, cmd, scr)
+                        np.array([0.2, 0.0, 0.0, thrust]), 16.0, 0.002, pwm, cmd)
         if thrust > 5:
             assert cs[0] > 0
     assert cs[0] == 0.0

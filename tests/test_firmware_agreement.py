@@ -338,9 +338,8 @@ def test_mixer_matches_python_twin(lib, preset):
     w_py = np.zeros((n, 4))
     f_py = np.zeros((n, 3))
     ainv_flat = np.ascontiguousarray(ainv_py.ravel())
-    scratch = np.zeros(24)
     for k in range(n):
-        mix_k(ainv_flat, *wrench[k], u_max, w_py[k], f_py[k], scratch)
+        mix_k(ainv_flat, *wrench[k], u_max, w_py[k], f_py[k])
     # Compare u = omega^2 (sqrt amplifies rounding near 0): the four parts through A^-1
     # and the span/shift/k arithmetic carry ~8 eps of u_max.
     np.testing.assert_allclose(w_c.astype(float) ** 2, w_py**2, atol=16 * EPS32 * u_max)
@@ -487,9 +486,8 @@ def test_thesis_controller_chain_matches_controller_tick(lib, preset, structure)
     cmd_py = np.zeros((n, 17))
     cs = np.zeros(NCS)
     controller_reset(cs)
-    scratch = np.zeros(32)
     for k in range(n):
-        controller_tick(cc, cn, cs, q[k], om[k], sp[k], vb[k], dt, pwm_py[k], cmd_py[k], scratch)
+        controller_tick(cc, cn, cs, q[k], om[k], sp[k], vb[k], dt, pwm_py[k], cmd_py[k])
     pwm_c = np.zeros((n, 4), np.float32)
     cmd_c = np.zeros((n, 11), np.float32)
     q32, om32, sp32, vb32 = fw.f32(q), fw.f32(om), fw.f32(sp), fw.f32(vb)

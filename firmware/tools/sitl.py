@@ -148,7 +148,6 @@ def fly(
     controller_reset(cs)
     py_pwm = np.zeros(4)
     cmd = np.zeros(17)
-    scratch = np.zeros(32)
     n = int(round(duration_s / dt_ctrl))
     out = np.zeros(15, np.float32)
     log = {
@@ -208,7 +207,7 @@ def fly(
             disarm = int(out[14])
         else:  # the Python controller on the truth attitude, always armed
             spk = np.array([sp[0], sp[1], sp[2], thr / thr_hover * hover])
-            controller_tick(cc, c, cs, q, x[L.OMEGA], spk, aux[0], dt_ctrl, py_pwm, cmd, scratch)
+            controller_tick(cc, c, cs, q, x[L.OMEGA], spk, aux[0], dt_ctrl, py_pwm, cmd)
             pwm = np.round(py_pwm) if round_pwm else py_pwm.copy()
             mode, armed, eul_fc = 1, True, cmd[11:14].copy()
             disarm = 0

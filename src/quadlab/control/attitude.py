@@ -14,9 +14,12 @@ torque, as PX4, Betaflight and dRehmFlight do).  Either works on ZYX Euler-angle
 
 Controller coefficient layout (``cc``; the ``CC_*`` constants below): angle gains,
 limits, flags, hover thrust, ``A⁻¹``, period, D low-pass α, thrust cap, structure,
-error type, cascade P gains, rate gains and limits, integrator-reset thrust.
-Controller state (``cs``): three angle-PID states (4 each, :mod:`quadlab.control.pid`),
-first-call flag, the mixer's last saturation flags, three rate-PID states.
+error type, cascade P gains, rate gains and limits, integrator-reset thrust, the outer
+loops, and the gains and derivative mode the three torque PIDs run with (a copy of the
+angle or the rate gains, by structure).
+Controller state (``cs``): the three torque PIDs' states (4 each, :mod:`quadlab.control.pid`;
+the angle PIDs, or the cascade's rate PIDs), first-call flag, the mixer's last saturation
+flags, the outer loops' states.
 """
 
 from __future__ import annotations
@@ -25,9 +28,10 @@ import math
 
 import numpy as np
 
-from quadlab._jit import asin, atan2, kernel
+from quadlab._jit import asin, atan2, kernel, sqrt
 from quadlab.constants import G0
-from quadlab.control.mixer import allocation_matrix, mix_k
+from quadlab.control.mixer import allocation_matrix, mix_values
+from quadlab.control.outer import CC_OUT, CS_OUT, N_OUT_CC, outer_coefficients
 from quadlab.control.pid import DERIV_ERROR, DERIV_MEASUREMENT, DERIV_RATE, pid_update, wrap_pi
 from quadlab.dynamics import layout as L
 from quadlab.dynamics.motor import steady_speed, voltage_for_speed
@@ -41,6 +45,8 @@ __all__ = [
     "controller_tick",
     "euler_rates",
     "esc_pulse",
+    "esc_pulse_value",
+    "lean_controller",
     "d_filter_alpha",
 ]
 
@@ -60,12 +66,14 @@ CC_ANGLE_KP = 37    # 3: cascade outer P, 1/s
 CC_RATE_GAINS = 40  # 9: cascade rate PIDs (kp, ki, kd per axis), N m s/rad
 CC_RATE_LIM = 49    # 3: rate setpoint limits, rad/s
 CC_IRESET = 52      # thrust (N) below which the integrators are held at zero
-NCC = 68            # 56:68 the outer loops (quadlab.control.outer)
+CC_PID = 68         # 9: the gains the three torque PIDs run with (angle or rate gains, by structure)
+CC_PID_DERIV = 77   # the torque PIDs' derivative mode (the cascade's rate PIDs: on the measurement)
+NCC = 78            # 56:68 the outer loops (quadlab.control.outer)
 
+CS_PID = 0          # 12: the three torque PIDs' states (angle PIDs, or the cascade's rate PIDs)
 CS_FIRST = 12
 CS_SAT = 13
-CS_RATE = 16        # 12: the three rate PID states
-NCS = 42            # 28:42 the outer loops
+NCS = 42            # 16:28 spare; 28:42 the outer loops
 
 
 def controller_coefficients(af: Airframe) -> np.ndarray:
@@ -88,8 +96,9 @@ def controller_coefficients(af: Airframe) -> np.ndarray:
     cc[CC_RATE_GAINS : CC_RATE_GAINS + 9] = af.torque_gains("rate").ravel()
     cc[CC_RATE_LIM : CC_RATE_LIM + 3] = np.radians(c.rate_limit_dps)
     cc[CC_IRESET] = c.i_reset_thrust * af.body.mass_kg * G0
-    from quadlab.control.outer import CC_OUT, N_OUT_CC, outer_coefficients
-
+    cascade = c.structure == "cascade"
+    cc[CC_PID : CC_PID + 9] = cc[CC_RATE_GAINS : CC_RATE_GAINS + 9] if cascade else cc[CC_GAINS : CC_GAINS + 9]
+    cc[CC_PID_DERIV] = DERIV_MEASUREMENT if cascade else cc[CC_DERIV]
     cc[CC_OUT : CC_OUT + N_OUT_CC] = outer_coefficients(c.outer, af.body.mass_kg, G0, c.rate_hz)
     return cc
 
@@ -107,7 +116,7 @@ def controller_reset(cs):
     for i in range(cs.shape[0]):
         cs[i] = 0.0
     cs[CS_FIRST] = 1.0
-    cs[28 + 11] = -1.0  # outer loop: no GPS fix pending (CS_OUT + 11)
+    cs[CS_OUT + 11] = -1.0  # outer loop: no GPS fix pending
 
 
 @kernel(inline=True)
@@ -122,25 +131,26 @@ def euler_rates(sr, cr, sp, cp, p, q, r):
 
 
 @kernel
-def esc_pulse(cn, w_cmd, v_batt, armed, pwm_out):
-    """ESC pulses (µs) that hold ``w_cmd`` (4, rad/s) at battery voltage ``v_batt`` (V).
-
-    Inverts the nominal steady-state motor model (docs/algorithms.md, ESC mapping).
-    """
+def esc_pulse_value(cn, w, inv_v):
+    """The ESC pulse (µs) of one armed motor that holds ``w`` (rad/s), given 1/(battery
+    voltage) ``inv_v``: inverts the nominal steady-state motor model (docs/algorithms.md,
+    ESC mapping)."""
     lo = cn[L.C_PWM_MIN]
-    hi = cn[L.C_PWM_MAX]
+    duty = min(1.0, max(0.0, voltage_for_speed(cn, w) * inv_v))
+    return max(cn[L.C_PWM_IDLE], lo + duty * (cn[L.C_PWM_MAX] - lo))
+
+
+@kernel
+def esc_pulse(cn, w_cmd, v_batt, armed, pwm_out):
+    """ESC pulses (µs) that hold ``w_cmd`` (4, rad/s) at battery voltage ``v_batt`` (V);
+    the minimum pulse when not ``armed`` (:func:`esc_pulse_value` per motor)."""
     inv_v = 1.0 / max(v_batt, 1e-3)
     for i in range(4):
-        if not armed:
-            pwm_out[i] = lo
-            continue
-        duty = voltage_for_speed(cn, w_cmd[i]) * inv_v
-        duty = min(1.0, max(0.0, duty))
-        pwm_out[i] = max(cn[L.C_PWM_IDLE], lo + duty * (hi - lo))
+        pwm_out[i] = esc_pulse_value(cn, w_cmd[i], inv_v) if armed else cn[L.C_PWM_MIN]
 
 
 @kernel(inline=True)
-def _quat_error(qw, qx, qy, qz, roll_sp, pitch_sp, yaw_sp, e):
+def _quat_error(qw, qx, qy, qz, roll_sp, pitch_sp, yaw_sp):
     """Rotation vector (rad, body axes) of ``q*⊗q_sp``, the shorter way round."""
     cr, sr = math.cos(0.5 * roll_sp), math.sin(0.5 * roll_sp)
     cp, sp_ = math.cos(0.5 * pitch_sp), math.sin(0.5 * pitch_sp)
@@ -156,15 +166,22 @@ def _quat_error(qw, qx, qy, qz, roll_sp, pitch_sp, yaw_sp, e):
     ez = qw * dz - qx * dy + qy * dx - qz * dw
     if ew < 0.0:  # q and -q are one attitude: take the shorter rotation
         ew, ex, ey, ez = -ew, -ex, -ey, -ez
-    n = math.sqrt(ex * ex + ey * ey + ez * ez)
+    n = sqrt(ex * ex + ey * ey + ez * ez)
     k = 2.0 * math.atan2(n, ew) / n if n > 1e-12 else 2.0
-    e[0] = k * ex
-    e[1] = k * ey
-    e[2] = k * ez
+    return k * ex, k * ey, k * ez
 
 
 @kernel(inline=True)
-def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, scratch):
+def lean_controller(cc):
+    """True if the controller ``cc`` needs no library calls (Euler-angle errors; the
+    quaternion error takes sines, cosines and an atan2 of the setpoint): the batch then
+    runs its ticks as one SIMD loop over a block of vehicles, ``controller_tick(...,
+    lean=True)``."""
+    return cc[CC_QERR] == 0.0
+
+
+@kernel(inline=True)
+def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, lean=False):
     """One tick of the attitude controller (``angle_pid`` or ``cascade``).
 
     Parameters
@@ -190,8 +207,12 @@ def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, scra
     cmd_out : ndarray (≥17,)
         Thrust (N), torque (3, N·m), rotor speed command (4, rad/s), saturation (3),
         the measured roll, pitch, yaw (rad), the body-rate setpoint (3, rad/s; cascade).
-    scratch : ndarray (≥24,)
-        Work space.
+    lean : bool
+        The controller is a :func:`lean_controller` (a compile-time constant in the
+        batch's SIMD loop: the quaternion-error code is compiled out).
+
+    The structure and error type are selected per vehicle with values only (no stores or
+    loads under a branch), so a block of vehicles' ticks compiles to one SIMD loop.
     """
     qw, qx, qy, qz = q[0], q[1], q[2], q[3]
     # ZYX Euler angles and their sines/cosines straight from q (no extra trig calls).
@@ -201,24 +222,19 @@ def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, scra
     roll = atan2(r_y, r_x)  # quadlab._jit's: no library calls (2 ulp)
     pitch = asin(s_pitch)
     yaw = atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-    c_pitch = math.sqrt(max(0.0, 1.0 - s_pitch * s_pitch))
-    hr = math.sqrt(r_y * r_y + r_x * r_x)  # = cos(pitch) away from gimbal lock
-    s_roll, c_roll = (r_y / hr, r_x / hr) if hr > 1e-12 else (0.0, 1.0)
+    c_pitch = sqrt(max(0.0, 1.0 - s_pitch * s_pitch))
+    hr = sqrt(r_y * r_y + r_x * r_x)  # = cos(pitch) away from gimbal lock
+    inv_hr = 1.0 / hr
+    s_roll, c_roll = (r_y * inv_hr, r_x * inv_hr) if hr > 1e-12 else (0.0, 1.0)
+    p, q_, r = omega[0], omega[1], omega[2]
 
     first = cs[CS_FIRST] != 0.0
-    mode = int(cc[CC_DERIV])
-    ilim = cc[CC_ILIM]
-    alpha = cc[CC_ALPHA]
-    sat_rp = cs[CS_SAT] != 0.0
-    sat_y = cs[CS_SAT + 2] != 0.0
-    err = scratch[20:23]
-    quat = cc[CC_QERR] != 0.0
+    quat = (not lean) and cc[CC_QERR] != 0.0
+    cascade = cc[CC_STRUCT] != 0.0
     if quat:
-        _quat_error(qw, qx, qy, qz, sp[0], sp[1], sp[2], err)
+        e0, e1, e2 = _quat_error(qw, qx, qy, qz, sp[0], sp[1], sp[2])
     else:
-        err[0] = sp[0] - roll
-        err[1] = sp[1] - pitch
-        err[2] = wrap_pi(sp[2] - yaw)
+        e0, e1, e2 = sp[0] - roll, sp[1] - pitch, wrap_pi(sp[2] - yaw)
 
     thrust = cc[CC_HOVER] if math.isnan(sp[3]) else sp[3]
     if cc[CC_TILT] != 0.0:
@@ -226,70 +242,66 @@ def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, scra
         thrust = thrust / tilt if tilt > 0.5 else thrust / 0.5
     thrust = min(thrust, cc[CC_TMAX])
 
-    rsp0 = 0.0
-    rsp1 = 0.0
-    rsp2 = 0.0
-    if cc[CC_STRUCT] == 0.0:
-        # Thesis 3.28: angle PID straight to torque; D from the measured rate.
-        if quat:  # error is already body-axis; D on the body rates
-            y0, y1, y2 = 0.0, 0.0, 0.0
-            r0, r1, r2 = err[0], err[1], err[2]
-            d0, d1, d2 = omega[0], omega[1], omega[2]
-        else:
-            y0, y1, y2 = roll, pitch, yaw
-            r0, r1, r2 = sp[0], sp[1], sp[2]
-            d0, d1, d2 = euler_rates(s_roll, c_roll, s_pitch, c_pitch, omega[0], omega[1], omega[2])
-        g = CC_GAINS
-        tx = pid_update(cc[g], cc[g + 1], cc[g + 2], ilim, cc[CC_TLIM], alpha, mode, False, first,
-                        r0, y0, d0, dt, sat_rp, cs, 0)
-        ty = pid_update(cc[g + 3], cc[g + 4], cc[g + 5], ilim, cc[CC_TLIM + 1], alpha, mode, False, first,
-                        r1, y1, d1, dt, sat_rp, cs, 4)
-        tz = pid_update(cc[g + 6], cc[g + 7], cc[g + 8], ilim, cc[CC_TLIM + 2], alpha, mode, not quat, first,
-                        r2, y2, d2, dt, sat_y, cs, 8)
-    else:
-        # Cascade: attitude error × P → body-rate setpoint → rate PID (D on the gyro).
-        k = CC_ANGLE_KP
-        if quat:
-            rsp0, rsp1, rsp2 = cc[k] * err[0], cc[k + 1] * err[1], cc[k + 2] * err[2]
-        else:  # Euler-rate setpoints → body rates (thesis 2.5, row 3 corrected)
-            ed0, ed1, ed2 = cc[k] * err[0], cc[k + 1] * err[1], cc[k + 2] * err[2]
-            rsp0 = ed0 - s_pitch * ed2
-            rsp1 = c_roll * ed1 + s_roll * c_pitch * ed2
-            rsp2 = -s_roll * ed1 + c_roll * c_pitch * ed2
-        lim = CC_RATE_LIM
-        rsp0 = min(cc[lim], max(-cc[lim], rsp0))
-        rsp1 = min(cc[lim + 1], max(-cc[lim + 1], rsp1))
-        rsp2 = min(cc[lim + 2], max(-cc[lim + 2], rsp2))
-        g = CC_RATE_GAINS
-        b = CS_RATE
-        tx = pid_update(cc[g], cc[g + 1], cc[g + 2], ilim, cc[CC_TLIM], alpha, DERIV_MEASUREMENT, False,
-                        first, rsp0, omega[0], 0.0, dt, sat_rp, cs, b)
-        ty = pid_update(cc[g + 3], cc[g + 4], cc[g + 5], ilim, cc[CC_TLIM + 1], alpha, DERIV_MEASUREMENT,
-                        False, first, rsp1, omega[1], 0.0, dt, sat_rp, cs, b + 4)
-        tz = pid_update(cc[g + 6], cc[g + 7], cc[g + 8], ilim, cc[CC_TLIM + 2], alpha, DERIV_MEASUREMENT,
-                        False, first, rsp2, omega[2], 0.0, dt, sat_y, cs, b + 8)
+    # Cascade: attitude error × P → body-rate setpoint (Euler-rate setpoints → body rates,
+    # thesis 2.5 with row 3 corrected, unless the error is already a body-axis rotation).
+    k = CC_ANGLE_KP
+    ed0, ed1, ed2 = cc[k] * e0, cc[k + 1] * e1, cc[k + 2] * e2
+    if not quat:
+        ed0, ed1, ed2 = (ed0 - s_pitch * ed2, c_roll * ed1 + s_roll * c_pitch * ed2,
+                         -s_roll * ed1 + c_roll * c_pitch * ed2)
+    lim = CC_RATE_LIM
+    rsp0 = min(cc[lim], max(-cc[lim], ed0))
+    rsp1 = min(cc[lim + 1], max(-cc[lim + 1], ed1))
+    rsp2 = min(cc[lim + 2], max(-cc[lim + 2], ed2))
+    # The three torque PIDs' inputs: setpoint, measurement, measured rate of each axis.
+    if cascade:  # rate PIDs (D on the gyro's measurement)
+        r0, r1, r2, y0, y1, y2, d0, d1, d2 = rsp0, rsp1, rsp2, p, q_, r, 0.0, 0.0, 0.0
+    elif quat:  # thesis 3.28 on the body-axis error; D on the body rates
+        r0, r1, r2, y0, y1, y2 = e0, e1, e2, 0.0, 0.0, 0.0
+        d0, d1, d2 = p, q_, r
+    else:  # thesis 3.28: angle PIDs; D from the Euler rates of the measured body rates
+        r0, r1, r2, y0, y1, y2 = sp[0], sp[1], sp[2], roll, pitch, yaw
+        d0, d1, d2 = euler_rates(s_roll, c_roll, s_pitch, c_pitch, p, q_, r)
+    if not cascade:
+        rsp0, rsp1, rsp2 = 0.0, 0.0, 0.0
+    mode = int(cc[CC_PID_DERIV])
+    ilim = cc[CC_ILIM]
+    alpha = cc[CC_ALPHA]
+    sat_rp = cs[CS_SAT] != 0.0
+    sat_y = cs[CS_SAT + 2] != 0.0
+    g = CC_PID
+    tx = pid_update(cc[g], cc[g + 1], cc[g + 2], ilim, cc[CC_TLIM], alpha, mode, False, first,
+                    r0, y0, d0, dt, sat_rp, cs, CS_PID)
+    ty = pid_update(cc[g + 3], cc[g + 4], cc[g + 5], ilim, cc[CC_TLIM + 1], alpha, mode, False, first,
+                    r1, y1, d1, dt, sat_rp, cs, CS_PID + 4)
+    tz = pid_update(cc[g + 6], cc[g + 7], cc[g + 8], ilim, cc[CC_TLIM + 2], alpha, mode,
+                    not (quat or cascade), first, r2, y2, d2, dt, sat_y, cs, CS_PID + 8)
     cs[CS_FIRST] = 0.0
-    if thrust < cc[CC_IRESET]:  # on the ground / low throttle: no integrator build-up
-        for base in (0, 4, 8, CS_RATE, CS_RATE + 4, CS_RATE + 8):
-            cs[base] = 0.0
+    low = thrust < cc[CC_IRESET]  # on the ground / low throttle: no integrator build-up
+    for i in range(3):
+        cs[CS_PID + 4 * i] = 0.0 if low else cs[CS_PID + 4 * i]
 
     w_max = steady_speed(cn, v_batt)
-    w_cmd = scratch[12:16]
-    sat = scratch[16:19]
-    mix_k(cc[CC_AINV : CC_AINV + 16], thrust, tx, ty, tz, w_max * w_max, w_cmd, sat, scratch)
-    cs[CS_SAT] = sat[0]
-    cs[CS_SAT + 1] = sat[1]
-    cs[CS_SAT + 2] = sat[2]
-    esc_pulse(cn, w_cmd, v_batt, True, pwm_out)
+    w0, w1, w2, w3, sat0, sat1, sat2 = mix_values(cc, CC_AINV, thrust, tx, ty, tz, w_max * w_max)
+    cs[CS_SAT] = sat0
+    cs[CS_SAT + 1] = sat1
+    cs[CS_SAT + 2] = sat2
+    inv_v = 1.0 / max(v_batt, 1e-3)
+    pwm_out[0] = esc_pulse_value(cn, w0, inv_v)
+    pwm_out[1] = esc_pulse_value(cn, w1, inv_v)
+    pwm_out[2] = esc_pulse_value(cn, w2, inv_v)
+    pwm_out[3] = esc_pulse_value(cn, w3, inv_v)
     cmd_out[0] = thrust
     cmd_out[1] = tx
     cmd_out[2] = ty
     cmd_out[3] = tz
-    for i in range(4):
-        cmd_out[4 + i] = w_cmd[i]
-    cmd_out[8] = sat[0]
-    cmd_out[9] = sat[1]
-    cmd_out[10] = sat[2]
+    cmd_out[4] = w0
+    cmd_out[5] = w1
+    cmd_out[6] = w2
+    cmd_out[7] = w3
+    cmd_out[8] = sat0
+    cmd_out[9] = sat1
+    cmd_out[10] = sat2
     cmd_out[11] = roll
     cmd_out[12] = pitch
     cmd_out[13] = yaw

@@ -26,6 +26,7 @@ __all__ = [
     "DERIV_ERROR",
     "PID_NSTATE",
     "pid_update",
+    "pid_values",
     "pid_step",
     "wrap_pi",
 ]
@@ -34,12 +35,42 @@ DERIV_RATE = 0          # d = −ẏ, ẏ measured (gyro)
 DERIV_MEASUREMENT = 1   # d = −Δy/Δt
 DERIV_ERROR = 2         # d = Δe/Δt (thesis 3.28: kicks on setpoint steps)
 PID_NSTATE = 4
+_INV_2PI = 0.5 / math.pi  # a product, not a quotient: wrap_pi runs in the batch's SIMD loops
 
 
 @kernel(inline=True)
 def wrap_pi(a):
     """Wrap an angle (rad) into (−π, π]."""
-    return a - 2.0 * math.pi * math.ceil((a - math.pi) / (2.0 * math.pi))
+    return a - 2.0 * math.pi * math.ceil((a - math.pi) * _INV_2PI)
+
+
+@kernel
+def pid_values(kp, ki, kd, i_limit, out_limit, alpha, mode, wrap, first, r, y, ydot, dt, saturated,
+               integ, y_prev, e_prev, d_prev):
+    """One PID axis as values: the state ``(integ, y_prev, e_prev, d_prev)`` in, the output
+    and the new state ``(u, integ, y, e, d_filt)`` out.
+
+    No stores and no calls, so the batch's loop over vehicles compiles it to SIMD code;
+    :func:`pid_update` is the same step on a state array.  Arguments as there.
+    """
+    e = r - y
+    if wrap:
+        e = wrap_pi(e)
+    if first:
+        y_prev = y
+        e_prev = e
+    # d = -ẏ (gyro), -Δy/Δt (measurement) or Δe/Δt (error): one difference, one division
+    delta = e - e_prev if mode == DERIV_ERROR else y - y_prev
+    if wrap:
+        delta = wrap_pi(delta)
+    slope = delta * (1.0 / dt)  # the batch's three PIDs share one division
+    d = -ydot if mode == DERIV_RATE else (slope if mode == DERIV_ERROR else -slope)
+    d_filt = d if first else d_prev + alpha * (d - d_prev)
+    if (not saturated) or (e * integ < 0.0):
+        integ += ki * e * dt
+    integ = min(i_limit, max(-i_limit, integ))
+    u = kp * e + integ + kd * d_filt
+    return min(out_limit, max(-out_limit, u)), integ, y, e, d_filt
 
 
 @kernel
@@ -73,37 +104,10 @@ def pid_update(kp, ki, kd, i_limit, out_limit, alpha, mode, wrap, first,
     k : int
         Offset of this axis in ``st``.
     """
-    e = r - y
-    if wrap:
-        e = wrap_pi(e)
-    if first:
-        st[k + 1] = y
-        st[k + 2] = e
-    if mode == DERIV_RATE:
-        d = -ydot
-    elif mode == DERIV_MEASUREMENT:
-        dy = y - st[k + 1]
-        if wrap:
-            dy = wrap_pi(dy)
-        d = -dy / dt
-    else:
-        de = e - st[k + 2]
-        if wrap:
-            de = wrap_pi(de)
-        d = de / dt
-    if first:
-        st[k + 3] = d
-    else:
-        st[k + 3] += alpha * (d - st[k + 3])
-    integ = st[k]
-    if (not saturated) or (e * integ < 0.0):
-        integ += ki * e * dt
-    integ = min(i_limit, max(-i_limit, integ))
-    st[k] = integ
-    st[k + 1] = y
-    st[k + 2] = e
-    u = kp * e + integ + kd * st[k + 3]
-    return min(out_limit, max(-out_limit, u))
+    u, st[k], st[k + 1], st[k + 2], st[k + 3] = pid_values(
+        kp, ki, kd, i_limit, out_limit, alpha, mode, wrap, first, r, y, ydot, dt, saturated,
+        st[k], st[k + 1], st[k + 2], st[k + 3])
+    return u
 
 
 def pid_step(gains, state, r, y, ydot, dt, *, saturated=False, i_limit=math.inf,

@@ -19,8 +19,6 @@ into them), so each physics step first advances the motors to ``t + dt/2`` and
 
 from __future__ import annotations
 
-import math
-
 from quadlab._jit import exp, kernel, sqrt
 from quadlab.dynamics import layout as L
 
@@ -150,28 +148,26 @@ def lean_vehicle(c):
 
 @kernel
 def steady_speed(c, v):
-    """Steady-state rotor speed (rad/s) at a constant motor voltage ``v`` (V)."""
-    if v <= 0.0:
-        return 0.0
-    if c[L.C_MOTOR_MODEL] != 0.0:
-        return c[L.C_KTF] * v
-    # K_e (v - K_e w)/R = d w^2 + K_e i0  ->  d w^2 + (K_e^2/R) w + K_e (i0 - v/R) = 0
-    ke, r, d = c[L.C_KE], c[L.C_RM], c[L.C_D]
-    bq = ke * ke / r
-    cq = ke * (c[L.C_I0] - v / r)
-    if cq >= 0.0:
-        return 0.0
-    return (-bq + math.sqrt(bq * bq - 4.0 * d * cq)) / (2.0 * d)
+    """Steady-state rotor speed (rad/s) at a constant motor voltage ``v`` (V).
+
+    Both motor models are evaluated and one is selected (no branch around a load or a
+    library call), so the batch's SIMD controller loop can use it."""
+    # bldc: K_e (v - K_e w)/R = d w^2 + K_e i0  ->  d w^2 + (K_e^2/R) w + K_e (i0 - v/R) = 0
+    ke, inv_r, d = c[L.C_KE], c[L.C_INV_RM], c[L.C_D]
+    bq = ke * ke * inv_r
+    cq = ke * (c[L.C_I0] - v * inv_r)
+    w_bldc = 0.0 if cq >= 0.0 else (-bq + sqrt(bq * bq - 4.0 * d * cq)) / (2.0 * d)
+    w = c[L.C_KTF] * v if c[L.C_MOTOR_MODEL] != 0.0 else w_bldc
+    return 0.0 if v <= 0.0 else w
 
 
 @kernel
 def voltage_for_speed(c, w):
-    """Motor voltage (V) that holds rotor speed ``w`` (rad/s) in steady state."""
-    if w <= 0.0:
-        return 0.0
-    if c[L.C_MOTOR_MODEL] != 0.0:
-        return w / c[L.C_KTF]
-    return c[L.C_KE] * w + c[L.C_RM] * (c[L.C_D] * w * w * c[L.C_INV_KE] + c[L.C_I0])
+    """Motor voltage (V) that holds rotor speed ``w`` (rad/s) in steady state (both
+    models evaluated, one selected, as in :func:`steady_speed`)."""
+    v_bldc = c[L.C_KE] * w + c[L.C_RM] * (c[L.C_D] * w * w * c[L.C_INV_KE] + c[L.C_I0])
+    v = w * c[L.C_KE] if c[L.C_MOTOR_MODEL] != 0.0 else v_bldc  # tf2: C_KE holds 1/K
+    return 0.0 if w <= 0.0 else v
 
 
 @kernel

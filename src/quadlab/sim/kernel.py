@@ -20,7 +20,7 @@ import numpy as np
 from numba import prange
 
 from quadlab._jit import column, kernel, parallel_kernel
-from quadlab.control.attitude import controller_tick
+from quadlab.control.attitude import NCC, NCS, controller_tick, lean_controller
 from quadlab.control.outer import outer_loop
 from quadlab.control.pid import wrap_pi
 from quadlab.dynamics import layout as L
@@ -161,6 +161,57 @@ def plant_step(x, pwm, c, f_ext=None, m_ext=None):
     return AUX[0] if single else AUX
 
 
+@kernel
+def log_row(row, t, x, c, aux, pwm, spk, cmd, sp_k, outer):
+    """Write one log row (the columns of :data:`LOG_CHANNELS`) at time ``t``: plant state
+    ``x``, pulses ``pwm``, the attitude/thrust setpoint ``spk``, the controller's outputs
+    ``cmd`` (its ``cmd_out``, the true Euler angles at 11..13), aux, and the scenario's
+    position setpoints ``sp_k[4:7]`` when ``outer``."""
+    row[0] = t
+    # columns: t, pos3, vel3, q4 (1..10), euler (11..13), omega (14..16), ...
+    for j in range(10):
+        row[1 + j] = x[j]
+    row[11] = cmd[11]
+    row[12] = cmd[12]
+    row[13] = cmd[13]
+    for j in range(3):
+        row[14 + j] = x[10 + j]
+    for i in range(4):
+        row[17 + i] = x[13 + i]
+        row[21 + i] = pwm[i]
+        row[25 + i] = spk[i]
+    for j in range(11):
+        row[29 + j] = cmd[j]
+    row[40] = aux[0]
+    row[41] = aux[1]
+    row[42] = soc_of(c, x[L.BQ])
+    for i in range(4):
+        row[43 + i] = aux[2 + i]
+    for j in range(3):
+        row[47 + j] = cmd[14 + j]
+        row[50 + j] = sp_k[4 + j] if outer else np.nan
+
+
+@kernel
+def _score_axis(acc, a, e, u, dt):
+    acc[a] += abs(e) * dt
+    acc[3 + a] += e * e * dt
+    acc[6 + a] += abs(u) * dt
+    acc[10 + a] = max(acc[10 + a], abs(e))
+
+
+@kernel(inline=True)
+def score_tick(acc, spk, cmd, dt):
+    """Running metrics of one controller tick (rectangle rule at the controller rate) on
+    the true attitude ``cmd[11:14]`` against the setpoint ``spk``: IAE, ISE, effort and
+    largest error per axis, time in saturation (:data:`ACC_NAMES`).  Stores only, no
+    branches: the batch runs it in its SIMD loop."""
+    _score_axis(acc, 0, spk[0] - cmd[11], cmd[1], dt)
+    _score_axis(acc, 1, spk[1] - cmd[12], cmd[2], dt)
+    _score_axis(acc, 2, wrap_pi(spk[2] - cmd[13]), cmd[3], dt)
+    acc[9] += dt if cmd[8] + cmd[9] + cmd[10] > 0.0 else 0.0
+
+
 @kernel(inline=True)
 def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, aux, s, pwm, u_ext,
                  meas, use_meas, onoise, outer):
@@ -170,9 +221,7 @@ def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, au
 
     Arguments as in :func:`run_vehicle`; ``s`` is this vehicle's scratch (NSCRATCH,).
     """
-    cmd = s[104:124]
-    ctl_scratch = s[130:154]
-    eul = cmd[11:14]  # the controller's measured Euler angles
+    cmd = s[104:124]  # the controller's outputs; 11..13 the Euler angles it measured
     spk = s[154:158]  # the attitude/thrust setpoint the controller gets this tick
     # 0. outer loops (altitude, position) turn position setpoints into attitude ones.
     if outer:
@@ -185,49 +234,15 @@ def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, au
             spk[i] = sp[k, i]
     # 1. controller, fed the measured state (truth here) and the pack voltage.
     if use_meas:
-        controller_tick(cc, cn, cs, meas[k, 0:4], meas[k, 4:7], spk, aux[0], dt_ctrl, pwm, cmd,
-                        ctl_scratch)
+        controller_tick(cc, cn, cs, meas[k, 0:4], meas[k, 4:7], spk, aux[0], dt_ctrl, pwm, cmd)
+        quat_to_euler_k(x[6:10], cmd[11:14])  # log and score the true attitude, not the estimate
     else:
-        controller_tick(cc, cn, cs, x[6:10], x[10:13], spk, aux[0], dt_ctrl, pwm, cmd, ctl_scratch)
-    if use_meas:  # log and score the true attitude, not the estimate
-        quat_to_euler_k(x[6:10], eul)
+        controller_tick(cc, cn, cs, x[6:10], x[10:13], spk, aux[0], dt_ctrl, pwm, cmd)
     # 2. log at the tick.
     if log_every > 0 and k % log_every == 0:
-        row = log[k // log_every]
-        row[0] = k * dt_ctrl
-        # columns: t, pos3, vel3, q4 (1..10), euler (11..13), omega (14..16), ...
-        for j in range(10):
-            row[1 + j] = x[j]
-        row[11] = eul[0]
-        row[12] = eul[1]
-        row[13] = eul[2]
-        for j in range(3):
-            row[14 + j] = x[10 + j]
-        for i in range(4):
-            row[17 + i] = x[13 + i]
-            row[21 + i] = pwm[i]
-            row[25 + i] = spk[i]
-        for j in range(11):
-            row[29 + j] = cmd[j]
-        row[40] = aux[0]
-        row[41] = aux[1]
-        row[42] = soc_of(c, x[L.BQ])
-        for i in range(4):
-            row[43 + i] = aux[2 + i]
-        for j in range(3):
-            row[47 + j] = cmd[14 + j]
-            row[50 + j] = sp[k, 4 + j] if outer else np.nan
-    # 3. running metrics (rectangle rule at the controller rate), on the true attitude.
-    for a in range(3):
-        e = spk[a] - eul[a]
-        if a == 2:
-            e = wrap_pi(e)
-        acc[a] += abs(e) * dt_ctrl
-        acc[3 + a] += e * e * dt_ctrl
-        acc[6 + a] += abs(cmd[1 + a]) * dt_ctrl
-        acc[10 + a] = max(acc[10 + a], abs(e))
-    if cmd[8] + cmd[9] + cmd[10] > 0.0:
-        acc[9] += dt_ctrl
+        log_row(log[k // log_every], k * dt_ctrl, x, c, aux, pwm, spk, cmd, sp[k], outer)
+    # 3. running metrics, on the true attitude.
+    score_tick(acc, spk, cmd, dt_ctrl)
     # 4. the disturbance, held over the tick like the pulses.
     for j in range(6):
         u_ext[j] = dist[k, j]
@@ -300,13 +315,13 @@ def run_vehicle(x, c, cc, cn, cs, sp, dist, k_start, k_stop, substeps, dt_ctrl,
     return k_stop
 
 
-#: Vehicles per block of the batch: the physics of a block runs as one loop over its
-#: vehicles, compiled to SIMD code (4 doubles per AVX2 register).  A partial last block
-#: is padded with copies of one of its vehicles (stepped, never read back).
+#: Vehicles per block of the batch: the physics and the controller ticks of a block run
+#: as loops over its vehicles, compiled to SIMD code (4 doubles per AVX2 register).  A
+#: partial last block is padded with copies of its last vehicle (stepped, never read back).
 BLOCK = 32
 
-# Rows of a block's array ``B`` (one column per vehicle): everything the SIMD loop reads
-# or writes lives in one C-ordered array with a constant row stride (BLOCK), see
+# Rows of a block's array ``B`` (one column per vehicle): everything the SIMD loops read
+# or write lives in one C-ordered array with a constant row stride (BLOCK), see
 # :func:`quadlab._jit.column`.
 _R_X = 0                  # plant state (NX)
 _R_C = _R_X + L.NX        # true plant coefficients (NC)
@@ -315,8 +330,13 @@ _R_PWM = _R_AUX + NAUX    # ESC pulses held over the tick (4)
 _R_F = _R_PWM + 4         # external force held over the tick (3)
 _R_M = _R_F + 3           # external moment held over the tick (3)
 _R_OCV = _R_M + 3         # open-circuit cell voltage at the step's start (1)
-_R_PEAK = _R_OCV + 1      # largest motor current so far (1)
-_R_ROWS = _R_PEAK + 1
+_R_CC = _R_OCV + 1        # controller coefficients (NCC)
+_R_CN = _R_CC + NCC       # nominal plant coefficients the controller believes (NC)
+_R_CS = _R_CN + L.NC      # controller state (NCS)
+_R_ACC = _R_CS + NCS      # running metrics (NACC)
+_R_SPK = _R_ACC + NACC    # the attitude/thrust setpoint of the tick (4)
+_R_CMD = _R_SPK + 4       # the controller's outputs (17, see controller_tick)
+_R_ROWS = _R_CMD + 17
 
 
 @kernel(inline=True)
@@ -326,7 +346,7 @@ def _col(B, v, r0, n):
 
 @kernel
 def _block_physics(B):
-    """One physics step of every vehicle of a block: the SIMD loop.
+    """One physics step of every vehicle of a block: a SIMD loop.
 
     The battery's table lookup (a data-dependent gather) runs in a pass of its own; the
     second loop is :func:`physics_step_at` on column views, nothing else, with
@@ -342,73 +362,135 @@ def _block_physics(B):
         aux = _col(B, v, _R_AUX, NAUX)
         physics_step_at(_col(B, v, _R_C, L.NC), _col(B, v, _R_X, L.NX), _col(B, v, _R_PWM, 4),
                         _col(B, v, _R_F, 3), _col(B, v, _R_M, 3), aux, _col(B, v, _R_OCV, 1)[0], True)
-        peak = _col(B, v, _R_PEAK, 1)
-        peak[0] = _peak_current(peak[0], aux)
+        acc = _col(B, v, _R_ACC, NACC)
+        acc[14] = _peak_current(acc[14], aux)
 
 
 @kernel
-def _block_tick(B, C, CC, CN, CS, sp, DIST, shared, k, dt_ctrl, LOG, log_every, ACC, S, live, no_meas,
-                use_meas, onoise, outer):
-    """Controller tick ``k`` of every live vehicle of a block (:func:`control_tick`)."""
+def _block_inputs(B, m, sp, DIST, shared, k, onoise, outer, live):
+    """The inputs of controller tick ``k`` of a block: the attitude setpoint (the
+    scenario's, or the outer loops' of each live vehicle) and the disturbance held over
+    the tick (padding columns take their vehicle's)."""
+    n = B.shape[1]
+    if outer:
+        for v in range(m):
+            if live[v]:
+                x = _col(B, v, _R_X, L.NX)
+                outer_loop(_col(B, v, _R_CC, NCC), _col(B, v, _R_CS, NCS), x, _col(B, v, _R_X + 6, 4), sp[k],
+                           onoise[k], k, _col(B, v, _R_SPK, 4), False)
+        for v in range(m, n):
+            for i in range(4):
+                B[_R_SPK + i, v] = B[_R_SPK + i, m - 1]
+    else:
+        for i in range(4):
+            for v in range(n):
+                B[_R_SPK + i, v] = sp[k, i]
+    for j in range(3):
+        if shared:
+            for v in range(n):
+                B[_R_F + j, v] = DIST[0, k, j]
+                B[_R_M + j, v] = DIST[0, k, 3 + j]
+        else:
+            for v in range(n):
+                B[_R_F + j, v] = DIST[min(v, m - 1), k, j]
+                B[_R_M + j, v] = DIST[min(v, m - 1), k, 3 + j]
+
+
+@kernel
+def _block_tick(B, dt_ctrl):
+    """The attitude controller and the running metrics of every vehicle of a block: a
+    SIMD loop (every vehicle's controller is a :func:`lean_controller`).  A vehicle whose
+    state turned non-finite keeps being computed here; its scores were saved when it did
+    (:func:`_block_check`)."""
+    for v in range(B.shape[1]):
+        spk = _col(B, v, _R_SPK, 4)
+        cmd = _col(B, v, _R_CMD, 17)
+        controller_tick(_col(B, v, _R_CC, NCC), _col(B, v, _R_CN, L.NC), _col(B, v, _R_CS, NCS),
+                        _col(B, v, _R_X + 6, 4), _col(B, v, _R_X + 10, 3), spk, _col(B, v, _R_AUX, 1)[0], dt_ctrl,
+                        _col(B, v, _R_PWM, 4), cmd, True)
+        score_tick(_col(B, v, _R_ACC, NACC), spk, cmd, dt_ctrl)
+
+
+@kernel
+def _block_log(B, C, sp, k, dt_ctrl, LOG, log_every, live, outer):
+    """The log rows of controller tick ``k`` of a block's live vehicles."""
     for v in range(len(live)):
         if live[v]:
-            control_tick(_col(B, v, _R_X, L.NX), C[v], CC[v], CN[v], CS[v], sp, DIST[0] if shared else DIST[v],
-                         k, dt_ctrl, LOG[v], log_every, ACC[v], _col(B, v, _R_AUX, NAUX), S[v],
-                         _col(B, v, _R_PWM, 4), _col(B, v, _R_F, 6), no_meas, use_meas, onoise, outer)
+            log_row(LOG[v, k // log_every], k * dt_ctrl, _col(B, v, _R_X, L.NX), C[v], _col(B, v, _R_AUX, NAUX),
+                    _col(B, v, _R_PWM, 4), _col(B, v, _R_SPK, 4), _col(B, v, _R_CMD, 17), sp[k], outer)
+
+
+@kernel
+def _into_block(B, r0, A):
+    """Rows ``r0:r0 + A.shape[1]`` of ``B`` ← the rows of ``A`` (one per vehicle) as
+    columns; the padding columns past ``len(A)`` take the last vehicle's."""
+    m = A.shape[0]
+    for v in range(B.shape[1]):
+        u = min(v, m - 1)
+        for j in range(A.shape[1]):
+            B[r0 + j, v] = A[u, j]
+
+
+@kernel
+def _from_block(B, r0, A, v):
+    """``A[v]`` ← column ``v`` of rows ``r0:r0 + A.shape[1]`` of ``B``."""
+    for j in range(A.shape[1]):
+        A[v, j] = B[r0 + j, v]
 
 
 @kernel
 def _block_check(B, ACC, live):
-    """After a tick's physics: charge drawn, and which vehicles' states turned non-finite."""
+    """After a tick's physics: charge drawn, and which vehicles' states turned
+    non-finite — those stop being scored: their metrics are saved now, as
+    :func:`run_vehicle` returns them."""
+    for v in range(B.shape[1]):
+        B[_R_ACC + 13, v] = B[_R_X + L.BQ, v]
     for v in range(len(live)):
-        if live[v]:
-            ACC[v, 13] = B[_R_X + L.BQ, v]
-            if not _finite(_col(B, v, _R_X, L.NX)):
-                ACC[v, 15] = 1.0
-                live[v] = False
+        if live[v] and not _finite(_col(B, v, _R_X, L.NX)):
+            live[v] = False
+            B[_R_ACC + 15, v] = 1.0
+            _from_block(B, _R_ACC, ACC, v)
 
 
 @kernel(allocates=True)
 def _run_block(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
                ACC, AUX, onoise, outer):
-    """A block of up to :data:`BLOCK` vehicles: per tick, each live vehicle's
-    :func:`control_tick`, then ``substeps`` physics steps of all of them at once.
+    """A block of up to :data:`BLOCK` vehicles: per tick, the controller ticks of all of
+    them at once, then ``substeps`` physics steps of all of them at once.
 
-    The block's plant state, coefficients, pulses and aux are transposed into one array
-    (one row per quantity, one column per vehicle) so that consecutive vehicles are
-    consecutive in memory and the physics compiles to SIMD code across vehicles — the
-    same :func:`physics_step_at` as one vehicle's, on column views.
+    The block's plant state, coefficients, controller state, pulses and metrics are
+    transposed into one array (one row per quantity, one column per vehicle) so that
+    consecutive vehicles are consecutive in memory and both loops compile to SIMD code
+    across vehicles — the same :func:`physics_step_at` and
+    :func:`~quadlab.control.attitude.controller_tick` as one vehicle's, on column views.
     """
     m = X.shape[0]
-    B = np.empty((_R_ROWS, BLOCK))
+    B = np.zeros((_R_ROWS, BLOCK))
+    _into_block(B, _R_X, X)
+    _into_block(B, _R_C, C)
+    _into_block(B, _R_AUX, AUX)
+    _into_block(B, _R_CC, CC)
+    _into_block(B, _R_CN, CN)
+    _into_block(B, _R_CS, CS)
+    _into_block(B, _R_ACC, ACC)
     for v in range(B.shape[1]):
-        u = min(v, m - 1)  # padding: a copy of the last vehicle
-        for j in range(L.NX):
-            B[_R_X + j, v] = X[u, j]
-        for j in range(L.NC):
-            B[_R_C + j, v] = C[u, j]
-        for j in range(NAUX):
-            B[_R_AUX + j, v] = AUX[u, j]
-        for j in range(_R_PWM, _R_ROWS):
-            B[j, v] = 0.0
-        B[_R_PWM, v] = B[_R_PWM + 1, v] = B[_R_PWM + 2, v] = B[_R_PWM + 3, v] = C[u, L.C_PWM_MIN]
-        B[_R_PEAK, v] = ACC[u, 14]
-    S = np.zeros((m, NSCRATCH))
+        for i in range(4):
+            B[_R_PWM + i, v] = B[_R_C + L.C_PWM_MIN, v]
     live = np.ones(m, dtype=np.bool_)
-    no_meas = np.zeros((1, 7))
-    use_meas = m < 0  # a runtime False: the same types as simulate()'s call of run_vehicle
     for k in range(k_start, k_stop):
-        _block_tick(B, C, CC, CN, CS, sp, DIST, shared, k, dt_ctrl, LOG, log_every, ACC, S, live, no_meas,
-                    use_meas, onoise, outer)
+        _block_inputs(B, m, sp, DIST, shared, k, onoise, outer, live)
+        _block_tick(B, dt_ctrl)
+        if log_every > 0 and k % log_every == 0:
+            _block_log(B, C, sp, k, dt_ctrl, LOG, log_every, live, outer)
         for _ in range(substeps):
             _block_physics(B)
         _block_check(B, ACC, live)
     for v in range(m):
-        ACC[v, 14] = B[_R_PEAK, v]
-        for j in range(L.NX):
-            X[v, j] = B[_R_X + j, v]
-        for j in range(NAUX):
-            AUX[v, j] = B[_R_AUX + j, v]
+        _from_block(B, _R_X, X, v)
+        _from_block(B, _R_AUX, AUX, v)
+        _from_block(B, _R_CS, CS, v)
+        if live[v]:
+            _from_block(B, _R_ACC, ACC, v)
 
 
 @kernel(allocates=True)
@@ -431,8 +513,9 @@ def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LO
     """:func:`run_vehicle` for every row of the batch arrays, in parallel blocks of
     :data:`BLOCK` vehicles (:func:`_run_block`, SIMD across vehicles).  A batch of fewer
     than ``BLOCK / 2`` vehicles, or one with a vehicle that is not a
-    :func:`~quadlab.dynamics.motor.lean_vehicle` (on a bench, tf2 motors), runs its
-    vehicles one by one instead (in parallel, :func:`run_vehicle`).
+    :func:`~quadlab.dynamics.motor.lean_vehicle` (on a bench, tf2 motors) or whose
+    controller is not a :func:`~quadlab.control.attitude.lean_controller` (quaternion
+    attitude error), runs its vehicles one by one instead (in parallel, :func:`run_vehicle`).
 
     ``DIST`` is ``(1, n_ticks, 6)`` (shared) or ``(N, n_ticks, 6)`` (one per vehicle).
     A vehicle whose state turns non-finite stops being controlled and scored (where
@@ -442,7 +525,7 @@ def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LO
     shared = DIST.shape[0] == 1
     small = n < BLOCK // 2
     for v in range(n):
-        small = small or not lean_vehicle(C[v])
+        small = small or not (lean_vehicle(C[v]) and lean_controller(CC[v]))
     size = 1 if small else BLOCK
     nblk = (n + size - 1) // size
     for b in prange(nblk):

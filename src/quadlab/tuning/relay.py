@@ -201,7 +201,6 @@ def relay_experiment(
     pwm = np.zeros(4)
     w_cmd = np.zeros(4)
     sat = np.zeros(3)
-    scratch = np.zeros(24)
     f_ext = np.zeros(3)
     m_ext = np.zeros(3)
     thrust = af.body.mass_kg * G0
@@ -227,7 +226,7 @@ def relay_experiment(
             tau[a] = min(tlim, max(-tlim, inner_rate_gain * (out - om[a])))
         rate[k] = w
         wmax = steady_speed(cn, aux[0])
-        mix_k(ainv, thrust, tau[0], tau[1], tau[2], wmax * wmax, w_cmd, sat, scratch)
+        mix_k(ainv, thrust, tau[0], tau[1], tau[2], wmax * wmax, w_cmd, sat)
         esc_pulse(cn, w_cmd, aux[0], True, pwm)
         for _ in range(sub):
             physics_step(c, x, pwm, f_ext, m_ext, aux)
