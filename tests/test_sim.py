@@ -156,24 +156,67 @@ def test_batch_with_one_controller_per_vehicle(f450):
         simulate_batch([f450, f450], sc, nominal=[f450])
 
 
-def test_simd_block_batch_equals_single_runs(f450):
-    # 40 vehicles: one full SIMD block of 32 and a padded one of 8 (kernel._run_block).
+def _structure(af, structure, error="euler"):
+    return dataclasses.replace(af, controller=dataclasses.replace(af.controller, structure=structure,
+                                                                   attitude_error=error))
+
+
+def _assert_batch_matches_singles(b, plants, sc, nominal, picks):
+    for i in picks:
+        r = simulate(plants[i], sc, nominal=nominal)
+        for name in ("iae_roll", "ise_pitch", "effort_z", "sat_time", "max_motor_current", "charge_C"):
+            assert b[name][i] == pytest.approx(r.metrics[name], rel=1e-12, abs=1e-15), name
+        every = int(round(r.log.data.shape[0] / b.log.shape[1]))
+        np.testing.assert_allclose(b.log[i], r.log.data[::every], rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("structure", ["angle_pid", "cascade"])
+def test_simd_block_batch_equals_single_runs(f450, structure):
+    # 40 vehicles: one full SIMD block of 32 and a padded one of 8 (kernel._run_block: the
+    # controller ticks and the physics as SIMD loops over the block's vehicles).
     # Reference: the same vehicles flown one at a time by simulate() (run_vehicle).
     from quadlab.sim import kernel as K
 
+    nominal = _structure(f450, structure)
     sc = dataclasses.replace(load_scenario("attitude_steps"), duration_s=2.0)
     masses = np.linspace(0.95, 1.15, 40)
-    plants = [dataclasses.replace(f450, body=dataclasses.replace(f450.body, mass_kg=float(m))) for m in masses]
+    plants = [dataclasses.replace(nominal, body=dataclasses.replace(f450.body, mass_kg=float(m))) for m in masses]
     assert 40 >= K.BLOCK // 2
-    b = simulate_batch(plants, sc, nominal=f450, log_hz=50.0)
-    for i in (0, 17, 31, 32, 39):
-        r = simulate(plants[i], sc, nominal=f450)
-        assert b["iae_roll"][i] == pytest.approx(r.metrics["iae_roll"], rel=1e-12)
-        assert b["max_motor_current"][i] == pytest.approx(r.metrics["max_motor_current"], rel=1e-12)
-        assert b["charge_C"][i] == pytest.approx(r.metrics["charge_C"], rel=1e-12)
-        every = int(round(r.log.data.shape[0] / b.log.shape[1]))
-        np.testing.assert_allclose(b.log[i], r.log.data[::every], rtol=1e-10, atol=1e-12)
+    b = simulate_batch(plants, sc, nominal=nominal, log_hz=50.0)
+    _assert_batch_matches_singles(b, plants, sc, nominal, (0, 17, 31, 32, 39))
     assert len(set(b["iae_roll"])) > 30  # the vehicles differ
+    assert (np.max(np.abs(b.log[:, :, 47])) > 0.0) == (structure == "cascade")  # p_sp: the cascade's only
+
+
+def test_simd_block_batch_with_outer_loops_equals_single_runs(f450):
+    # Altitude and position hold under a gust: the outer loops run per vehicle before the
+    # block's SIMD controller loop (kernel._block_inputs); a partial block of 34 = 32 + 2.
+    sc = scenario_from_dict({
+        "name": "hold", "duration_s": 3.0, "initial": {"position_m": [0.0, 0.0, -1.0]},
+        "setpoint": {"north": [{"at_s": 0.0, "value": 0.0}, {"at_s": 1.0, "value": 0.5}],
+                     "east": [{"at_s": 0.0, "value": 0.0}], "altitude": [{"at_s": 0.0, "value": 1.5}]},
+        "disturbance": [{"kind": "gust", "start_s": 0.5, "stop_s": 1.5, "value": [0.0, 4.0, 0.0]}]})
+    assert sc.has_outer
+    masses = np.linspace(0.95, 1.15, 34)
+    plants = [dataclasses.replace(f450, body=dataclasses.replace(f450.body, mass_kg=float(m))) for m in masses]
+    b = simulate_batch(plants, sc, nominal=f450, log_hz=50.0)
+    _assert_batch_matches_singles(b, plants, sc, f450, (0, 20, 33))
+    assert np.nanmax(np.abs(b.log[:, :, 1])) > 0.1  # it flew north
+
+
+def test_batch_with_a_quaternion_error_controller_runs_one_by_one(f450):
+    # The quaternion attitude error takes library trig: not a lean_controller, so the batch
+    # runs run_vehicle per vehicle (same results as simulate()).
+    from quadlab.control.attitude import controller_coefficients, lean_controller
+
+    nominal = _structure(f450, "cascade", "quaternion")
+    assert not lean_controller(controller_coefficients(nominal))
+    assert lean_controller(controller_coefficients(f450))
+    sc = dataclasses.replace(load_scenario("attitude_steps"), duration_s=1.0)
+    plants = [dataclasses.replace(nominal, body=dataclasses.replace(f450.body, mass_kg=float(m)))
+              for m in np.linspace(0.95, 1.15, 20)]
+    b = simulate_batch(plants, sc, nominal=nominal, log_hz=50.0)
+    _assert_batch_matches_singles(b, plants, sc, nominal, (0, 19))
 
 
 def test_batch_of_non_lean_vehicles_runs_one_by_one(thesis):
