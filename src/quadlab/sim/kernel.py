@@ -223,21 +223,20 @@ def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, au
     """
     cmd = s[104:124]  # the controller's outputs; 11..13 the Euler angles it measured
     spk = s[154:158]  # the attitude/thrust setpoint the controller gets this tick
+    # The attitude and body rates the loops see: the estimate and the gyro (sensors -> filter)
+    # or the truth.  (One call of each below: every call site is a copy of the compiled code.)
+    q = meas[k, 0:4] if use_meas else x[6:10]
+    omega = meas[k, 4:7] if use_meas else x[10:13]
     # 0. outer loops (altitude, position) turn position setpoints into attitude ones.
     if outer:
-        if use_meas:  # sensors -> filter: the outer loops read the sensor models too
-            outer_loop(cc, cs, x, meas[k, 0:4], sp[k], onoise[k], k, spk, True)
-        else:
-            outer_loop(cc, cs, x, x[6:10], sp[k], onoise[k], k, spk, False)
+        outer_loop(cc, cs, x, q, sp[k], onoise[k], k, spk, use_meas)
     else:
         for i in range(4):
             spk[i] = sp[k, i]
-    # 1. controller, fed the measured state (truth here) and the pack voltage.
+    # 1. controller, fed the measured state and the pack voltage.
+    controller_tick(cc, cn, cs, q, omega, spk, aux[0], dt_ctrl, pwm, cmd)
     if use_meas:
-        controller_tick(cc, cn, cs, meas[k, 0:4], meas[k, 4:7], spk, aux[0], dt_ctrl, pwm, cmd)
         quat_to_euler_k(x[6:10], cmd[11:14])  # log and score the true attitude, not the estimate
-    else:
-        controller_tick(cc, cn, cs, x[6:10], x[10:13], spk, aux[0], dt_ctrl, pwm, cmd)
     # 2. log at the tick.
     if log_every > 0 and k % log_every == 0:
         log_row(log[k // log_every], k * dt_ctrl, x, c, aux, pwm, spk, cmd, sp[k], outer)
