@@ -69,8 +69,14 @@ def add_arguments(p):
                    help="instead of a scenario: take off, then lose the radio link / run the pack low")
     p.add_argument("--mavlink-port", type=int, default=None,
                    help="also send the firmware's MAVLink to udp 127.0.0.1:PORT (quadlab link watch)")
+    p.add_argument("--sensors", choices=["ideal", "model"], default="ideal",
+                   help="ideal: the firmware flies on the true attitude (default); model: on its own "
+                        "Madgwick estimate, fed by quadlab's MPU9250/AK8963/HC-SR04 models, compared "
+                        "with quadlab simulate's estimator loop on the same sensors and noise")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="fly only the first S seconds of the scenario")
     p.add_argument("--no-compare", action="store_true", help="skip the Python simulator run")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the disturbances and the sensor noise")
 
 
 def _transitions(run):
@@ -97,15 +103,18 @@ def run(args) -> int:
             return (1 << 4) if 0.1 <= t < 0.2 else (1 if 1.5 <= t < 1.6 else 0)
 
         thr = lambda t: 0.0 if t < 1.7 else (0.6 if t < 2.2 else None)  # noqa: E731
+        how = dict(truth_attitude=True) if args.sensors == "ideal" else dict(sensors="model", seed=args.seed)
+        if args.sensors == "model":
+            print("  the firmware on its own estimate, fed by quadlab's sensor models")
         if args.failsafe == "link-loss":
             script = sitl.Script(throttle=thr, flags=flags, link=lambda t: t < 4.0)
-            r = sitl.fly(af, script, 9.0, truth_attitude=True, params={"FS_DESC_MS": 3000}, mavlink_udp=udp)
+            r = sitl.fly(af, script, 9.0, params={"FS_DESC_MS": 3000}, mavlink_udp=udp, **how)
             print("  radio link lost at t = 4.0 s")
         else:
             af = dataclasses.replace(af, battery=dataclasses.replace(af.battery, initial_soc=0.05))
             script = sitl.Script(throttle=thr, flags=flags)
-            r = sitl.fly(af, script, 10.0, truth_attitude=True, mavlink_udp=udp,
-                         params={"BAT_WARN_V": 3.58, "BAT_LAND_V": 3.54, "FS_DESC_MS": 3000})
+            r = sitl.fly(af, script, 10.0, mavlink_udp=udp,
+                         params={"BAT_WARN_V": 3.58, "BAT_LAND_V": 3.54, "FS_DESC_MS": 3000}, **how)
             print("  pack at 5 % charge, warning / landing thresholds 3.58 / 3.54 V per cell")
         for t, m in _transitions(r):
             print(f"  t = {t:6.3f} s  {m}")
@@ -115,8 +124,14 @@ def run(args) -> int:
         return 0
 
     sc = load_scenario(args.scenario)
+    if args.duration is not None:
+        if not (args.duration > 0 and math.isfinite(args.duration)):
+            raise QuadlabError(f"--duration: expected a positive number of seconds, got {args.duration}")
+        sc = dataclasses.replace(sc, duration_s=min(sc.duration_s, args.duration))
     af = load_airframe(args.airframe or sc.airframe)
     print(f"quadlab sitl: scenario '{sc.name}' on '{af.name}' with the firmware in the loop")
+    if args.sensors == "model":
+        return _run_on_estimate(sitl, sc, af, args, udp)
     fw_run = sitl.fly_scenario(sc, af, seed=args.seed, mavlink_udp=udp)
     fw_m = sitl.step_metrics_of(fw_run, sc)
     print("\nfirmware (float32, whole-µs pulses):")
@@ -130,4 +145,36 @@ def run(args) -> int:
     diff = [float(np.max(np.abs(fw_run.euler[:n, i] - py[ax][:n]))) for i, ax in enumerate(("roll", "pitch", "yaw"))]
     print(f"\nmax |firmware − Python| attitude: roll {math.degrees(diff[0]):.3f}°, "
           f"pitch {math.degrees(diff[1]):.3f}°, yaw {math.degrees(diff[2]):.3f}°")
+    return 0
+
+
+def _run_on_estimate(sitl, sc, af, args, udp) -> int:
+    """--sensors model: the firmware on its own Madgwick fed by the sensor models, beside
+    quadlab simulate's estimator loop on the same suite, gains, seed (so the same noise)."""
+    import numpy as np
+
+    from quadlab.sim.metrics import metrics_table
+
+    try:
+        cfg = sitl.estimator_for(sc)
+    except ValueError as exc:
+        raise QuadlabError(str(exc)) from None
+    mag = "MARG, AK8963 at 100 Hz" if cfg.use_mag else "IMU only (no magnetometer)"
+    print(f"  sensors: quadlab's MPU9250/AK8963/HC-SR04 models as the Due sets its chips up, seed {args.seed}; "
+          f"Madgwick beta {cfg.beta:g}, zeta {cfg.zeta:g}, {mag}")
+    if args.no_compare:
+        run = sitl.fly_scenario(sc, af, seed=args.seed, sensors="model", mavlink_udp=udp)
+        print("\nfirmware on its own estimate (float32, whole-µs pulses):")
+        print(metrics_table(sitl.step_metrics_of(run, sc)))
+        return 0
+    r = sitl.compare(sc, af, sensors="model", seed=args.seed, mavlink_udp=udp)
+    print("\nfirmware on its own estimate (float32, whole-µs pulses):")
+    print(metrics_table(r["m_firmware"]))
+    print("\nquadlab simulate, estimator in the loop (Python Madgwick, same sensors and noise):")
+    print(metrics_table(r["m_simulate"]))
+    d = np.degrees(r["max_angle_diff"])
+    ef, ep = np.degrees(r["est_rms_firmware"]), np.degrees(r["est_rms_simulate"])
+    print(f"\nmax |firmware − Python| attitude: roll {d[0]:.3f}°, pitch {d[1]:.3f}°, yaw {d[2]:.3f}°")
+    print(f"RMS estimation error firmware / Python: roll {ef[0]:.2f}° / {ep[0]:.2f}°, "
+          f"pitch {ef[1]:.2f}° / {ep[1]:.2f}°, yaw {ef[2]:.2f}° / {ep[2]:.2f}°")
     return 0
