@@ -342,11 +342,11 @@ def fly(
                 time.sleep(lag)
         now_us = 3000 + int(round(t * 1e6))  # the first tick is due at 1000 + one period
         q = x[L.QUAT].copy()
-        on_ground = x[2] >= 0.0 and x[5] >= 0.0
+        on_ground = not in_air and x[2] >= 0.0 and x[5] >= 0.0  # in the air there is no ground
         if sensors == "model":
             drow = disturbance[k] if disturbance is not None and k < len(disturbance) else no_dist
             truth = SensorTruth(
-                f_b=_model_f_b(c, x, drow, on_ground and not in_air),
+                f_b=_model_f_b(c, x, drow, on_ground),
                 omega_b=x[L.OMEGA].copy(),
                 q_nb=q,
                 pos_n=x[L.POS].copy(),
@@ -679,9 +679,13 @@ def compare(
             sc, af, seed=seed, extra_params=extra_params, sensors="model", mag_schedule=mag_schedule, **kw
         )
         res = simulate_like(run, sc, af, seed=seed)
-    else:
+    else:  # both on the true attitude, whatever the scenario's [estimator] asks for
+        from dataclasses import replace
+
+        from quadlab.sim.estimator_loop import EstimatorConfig
+
         run = fly_scenario(sc, af, seed=seed, truth_attitude=True, extra_params=extra_params, **kw)
-        res = simulate(af, sc, seed=seed)
+        res = simulate(af, replace(sc, estimator=EstimatorConfig()), seed=seed)
     n = len(run.t)
     true_py = np.c_[res.log["roll"], res.log["pitch"], res.log["yaw"]]
     ref = true_py[1 : n + 1]  # simulate logs the state at the start of each tick, SITL after it

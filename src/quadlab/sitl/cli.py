@@ -90,8 +90,7 @@ def run(args) -> int:
     import numpy as np
 
     from quadlab.params.loader import load_airframe
-    from quadlab.sim.closed_loop import simulate
-    from quadlab.sim.metrics import metrics_table, run_step_metrics
+    from quadlab.sim.metrics import metrics_table
     from quadlab.sim.scenario import load_scenario
 
     sitl = _load()
@@ -132,19 +131,19 @@ def run(args) -> int:
     print(f"quadlab sitl: scenario '{sc.name}' on '{af.name}' with the firmware in the loop")
     if args.sensors == "model":
         return _run_on_estimate(sitl, sc, af, args, udp)
-    fw_run = sitl.fly_scenario(sc, af, seed=args.seed, mavlink_udp=udp)
-    fw_m = sitl.step_metrics_of(fw_run, sc)
-    print("\nfirmware (float32, whole-µs pulses):")
-    print(metrics_table(fw_m))
     if args.no_compare:
+        fw_run = sitl.fly_scenario(sc, af, seed=args.seed, truth_attitude=True, mavlink_udp=udp)
+        print("\nfirmware on the true attitude (float32, whole-µs pulses):")
+        print(metrics_table(sitl.step_metrics_of(fw_run, sc)))
         return 0
-    py = simulate(af, sc, seed=args.seed)
-    print("\nquadlab simulate (Python controller):")
-    print(metrics_table(run_step_metrics(py, sc)))
-    n = min(len(fw_run.t), len(py.t))
-    diff = [float(np.max(np.abs(fw_run.euler[:n, i] - py[ax][:n]))) for i, ax in enumerate(("roll", "pitch", "yaw"))]
-    print(f"\nmax |firmware − Python| attitude: roll {math.degrees(diff[0]):.3f}°, "
-          f"pitch {math.degrees(diff[1]):.3f}°, yaw {math.degrees(diff[2]):.3f}°")
+    # both on the true attitude (the Python side whatever the scenario's [estimator] says)
+    r = sitl.compare(sc, af, sensors="ideal", seed=args.seed, mavlink_udp=udp)
+    print("\nfirmware on the true attitude (float32, whole-µs pulses):")
+    print(metrics_table(r["m_firmware"]))
+    print("\nquadlab simulate (Python controller, true attitude):")
+    print(metrics_table(r["m_simulate"]))
+    d = np.degrees(r["max_angle_diff"])
+    print(f"\nmax |firmware − Python| attitude: roll {d[0]:.3f}°, pitch {d[1]:.3f}°, yaw {d[2]:.3f}°")
     return 0
 
 
