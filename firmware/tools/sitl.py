@@ -50,6 +50,7 @@ __all__ = [
     "due_hal_sample",
     "estimator_for",
     "simulate_like",
+    "compare",
     "compare_with_simulate",
 ]
 
