@@ -46,7 +46,7 @@ def run(args) -> int:
     if info["compile_s"] > 2.0:
         print(f"  compiled the simulator in {info['compile_s']:.0f} s (first run only: the machine code is cached)")
     print(f"  ran {sc.duration_s:g} s at {info['physics_hz']:g} Hz physics / {info['controller_hz']:g} Hz "
-          f"control in {info['wall_time_s']:.2f} s wall "
+          f"control in {info['wall_time_s'] * 1e3:.3g} ms wall "
           f"({sc.duration_s / max(info['wall_time_s'], 1e-9):.0f}× real time)")
     if info["diverged"]:
         print("  the simulation DIVERGED (non-finite state); the log stops there")
