@@ -167,15 +167,19 @@ def test_dryden_wind_statistics():
     assert rho == pytest.approx(math.exp(-V * k * dt / L), abs=0.03)
 
 
-def test_integrators_reset_at_low_throttle(f450):
-    af = _with(f450, i_reset_thrust=0.5)
+@pytest.mark.parametrize("structure", ["angle_pid", "cascade"])
+def test_integrators_reset_at_low_throttle(f450, structure):
+    # The three torque PIDs (angle PIDs, or the cascade's rate PIDs: the same state slots
+    # cs[0], cs[4], cs[8]) integrate an error on every axis, then are held at zero below
+    # i_reset_thrust.
+    af = _with(f450, i_reset_thrust=0.5, structure=structure)
     cc, cn = controller_coefficients(af), derive(af, 1e-3)
     cs = np.zeros(NCS)
     controller_reset(cs)
     pwm, cmd = np.zeros(4), np.zeros(20)
     for thrust in (9.0, 9.0, 2.0):
         controller_tick(cc, cn, cs, np.array([1.0, 0, 0, 0]), np.zeros(3),
-                        np.array([0.2, 0.0, 0.0, thrust]), 16.0, 0.002, pwm, cmd)
+                        np.array([0.2, 0.1, 0.3, thrust]), 16.0, 0.002, pwm, cmd)
         if thrust > 5:
-            assert cs[0] > 0
-    assert cs[0] == 0.0
+            assert cs[0] > 0 and cs[4] > 0 and cs[8] > 0
+    assert cs[0] == cs[4] == cs[8] == 0.0

@@ -161,12 +161,12 @@ def _structure(af, structure, error="euler"):
                                                                    attitude_error=error))
 
 
-def _assert_batch_matches_singles(b, plants, sc, nominal, picks):
+def _assert_batch_matches_singles(b, plants, sc, nominal, picks, log_hz=50.0):
+    every = int(round((sc.controller_hz or nominal.controller.rate_hz) / log_hz))  # simulate(): every tick
     for i in picks:
         r = simulate(plants[i], sc, nominal=nominal)
         for name in ("iae_roll", "ise_pitch", "effort_z", "sat_time", "max_motor_current", "charge_C"):
             assert b[name][i] == pytest.approx(r.metrics[name], rel=1e-12, abs=1e-15), name
-        every = int(round(r.log.data.shape[0] / b.log.shape[1]))
         np.testing.assert_allclose(b.log[i], r.log.data[::every], rtol=1e-10, atol=1e-12)
 
 
@@ -202,6 +202,40 @@ def test_simd_block_batch_with_outer_loops_equals_single_runs(f450):
     b = simulate_batch(plants, sc, nominal=f450, log_hz=50.0)
     _assert_batch_matches_singles(b, plants, sc, f450, (0, 20, 33))
     assert np.nanmax(np.abs(b.log[:, :, 1])) > 0.1  # it flew north
+
+
+def test_vehicles_dying_inside_a_simd_block_are_scored_as_one_by_one(f450, monkeypatch):
+    # Two of 34 vehicles get a non-finite push at t = 1 s and die mid-block; the block path
+    # (kernel._run_block: dead lanes keep being computed, their scores frozen at death) must
+    # give the same metrics, logs and final states of the living as the one-by-one path
+    # (kernel._run_vehicles -> run_vehicle, which returns at the failing tick).
+    from quadlab.sim import kernel as K
+
+    sc = dataclasses.replace(load_scenario("attitude_steps"), duration_s=2.0)
+    captured = {}
+    monkeypatch.setattr(K, "run_batch", lambda *a: captured.setdefault("args", a))
+    simulate_batch(f450, sc, n=34, log_hz=50.0)
+    monkeypatch.undo()
+    X, C, CC, CN, CS, sp, DIST, k0, n, sub, dtc, LOG, every, ACC, AUX, onoise, outer = captured["args"]
+    DIST = np.ascontiguousarray(np.repeat(DIST, 34, axis=0))
+    k_push = int(round(1.0 / dtc))
+    for v in (3, 33):
+        DIST[v, k_push:, 0] = np.inf
+    runs = {}
+    for path in ("block", "one_by_one"):
+        x, cs, acc, aux, log = X.copy(), CS.copy(), ACC.copy(), AUX.copy(), LOG.copy()
+        if path == "block":  # blocks of 32 and 2 (padded)
+            K.run_batch(x, C, CC, CN, cs, sp, DIST, k0, n, sub, dtc, log, every, acc, aux, onoise, outer)
+        else:
+            K._run_vehicles(x, C, CC, CN, cs, sp, DIST, False, k0, n, sub, dtc, log, every, acc, aux, onoise, outer)
+        runs[path] = (acc, log, x)
+    (acc_b, log_b, x_b), (acc_1, log_1, x_1) = runs["block"], runs["one_by_one"]
+    assert acc_b[3, 15] == acc_b[33, 15] == 1.0 and np.all(np.delete(acc_b[:, 15], [3, 33]) == 0.0)
+    np.testing.assert_allclose(acc_b, acc_1, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(log_b, log_1, rtol=1e-10, atol=1e-12)  # NaN rows after death on both
+    assert np.all(np.isnan(log_b[3, k_push // every + 1:]))
+    alive = np.delete(np.arange(34), [3, 33])
+    np.testing.assert_allclose(x_b[alive], x_1[alive], rtol=1e-12, atol=1e-12)
 
 
 def test_batch_with_a_quaternion_error_controller_runs_one_by_one(f450):

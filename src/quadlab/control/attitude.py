@@ -68,7 +68,10 @@ CC_RATE_LIM = 49    # 3: rate setpoint limits, rad/s
 CC_IRESET = 52      # thrust (N) below which the integrators are held at zero
 CC_PID = 68         # 9: the gains the three torque PIDs run with (angle or rate gains, by structure)
 CC_PID_DERIV = 77   # the torque PIDs' derivative mode (the cascade's rate PIDs: on the measurement)
-NCC = 78            # 56:68 the outer loops (quadlab.control.outer)
+NCC = 78            # 56:68 the outer loops (quadlab.control.outer), 68:78 the torque PIDs
+# CC_PID and CC_PID_DERIV are derived (like CC_AINV): controller_coefficients copies them from
+# CC_GAINS / CC_RATE_GAINS / CC_DERIV by CC_STRUCT.  Change the airframe and derive again;
+# editing those source entries of an existing array does not reach the torque PIDs.
 
 CS_PID = 0          # 12: the three torque PIDs' states (angle PIDs, or the cascade's rate PIDs)
 CS_FIRST = 12
@@ -211,8 +214,10 @@ def controller_tick(cc, cn, cs, q, omega, sp, v_batt, dt, pwm_out, cmd_out, lean
         The controller is a :func:`lean_controller` (a compile-time constant in the
         batch's SIMD loop: the quaternion-error code is compiled out).
 
-    The structure and error type are selected per vehicle with values only (no stores or
-    loads under a branch), so a block of vehicles' ticks compiles to one SIMD loop.
+    The structure is selected per vehicle with values only (no stores or loads under a
+    branch), so a block of vehicles' ticks compiles to one SIMD loop.  The quaternion
+    error is a real branch with library calls (``_quat_error``): ``lean=True`` compiles it
+    out, and the batch runs such controllers one vehicle at a time.
     """
     qw, qx, qy, qz = q[0], q[1], q[2], q[3]
     # ZYX Euler angles and their sines/cosines straight from q (no extra trig calls).

@@ -46,7 +46,7 @@ def run(args) -> int:
     if info["compile_s"] > 2.0:
         print(f"  compiled the simulator in {info['compile_s']:.0f} s (first run only: the machine code is cached)")
     print(f"  ran {sc.duration_s:g} s at {info['physics_hz']:g} Hz physics / {info['controller_hz']:g} Hz "
-          f"control in {info['wall_time_s'] * 1e3:.3g} ms wall "
+          f"control in {_duration(info['wall_time_s'])} wall "
           f"({sc.duration_s / max(info['wall_time_s'], 1e-9):.0f}× real time)")
     if info["diverged"]:
         print("  the simulation DIVERGED (non-finite state); the log stops there")
@@ -74,3 +74,8 @@ def run(args) -> int:
         pngs = plot_all(res, out, cells=af.battery.cells, cutoff=af.battery.cutoff_cell_V)
         print(f"  wrote {', '.join(str(p) for p in pngs)}")
     return 0
+
+
+def _duration(seconds: float) -> str:
+    """A wall time for people: ms below a second (a 12 s flight takes ~4 ms), s above."""
+    return f"{seconds * 1e3:.1f} ms" if seconds < 1.0 else f"{seconds:.2f} s"

@@ -5,13 +5,15 @@ controller tick (ZOH at the controller rate) → ESC → battery → motors → 
 → log.  Every stage is one named call into the pure kernels of ``quadlab.dynamics`` and
 ``quadlab.control``; nothing here allocates inside the loop.
 
-The physics is written with values, not arrays (tuples in, tuples out; see
-:func:`physics_step_at`), so the same code serves one vehicle and the batch.  The batch
-runs blocks of :data:`BLOCK` vehicles in parallel (``prange``); inside a block the plant
-state and coefficients are transposed (one row per quantity, one column per vehicle) and
-the physics step is one loop over the block's vehicles that LLVM compiles to SIMD code
-(4 vehicles per AVX2 instruction).  Each vehicle keeps its own state, coefficients and
-accumulators; the setpoint/disturbance schedule is shared.
+The physics and the attitude controller are written with values, not arrays (tuples in,
+tuples out, selects instead of branches; see :func:`physics_step_at` and
+:func:`~quadlab.control.attitude.controller_tick`), so the same code serves one vehicle and
+the batch.  The batch runs blocks of :data:`BLOCK` vehicles in parallel (``prange``);
+inside a block everything a vehicle's loop reads or writes is transposed (one row per
+quantity, one column per vehicle), and the controller ticks and the physics steps are each
+one loop over the block's vehicles that LLVM compiles to SIMD code (4 vehicles per AVX2
+instruction).  Each vehicle keeps its own state, coefficients, controller and
+accumulators; the setpoint schedule is shared, the disturbance schedule shared or per vehicle.
 """
 
 from __future__ import annotations
@@ -487,8 +489,8 @@ def _run_block(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt
     for v in range(m):
         _from_block(B, _R_X, X, v)
         _from_block(B, _R_AUX, AUX, v)
-        _from_block(B, _R_CS, CS, v)
-        if live[v]:
+        if live[v]:  # a dead vehicle's controller and scores stay as they were when it died
+            _from_block(B, _R_CS, CS, v)
             _from_block(B, _R_ACC, ACC, v)
 
 
@@ -496,7 +498,8 @@ def _run_block(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt
 def _run_vehicles(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
                   ACC, AUX, onoise, outer):
     """Vehicles one after the other (:func:`run_vehicle`): a batch too small for a block,
-    or one with a vehicle that is not a :func:`~quadlab.dynamics.motor.lean_vehicle`."""
+    or one with a vehicle that is not a :func:`~quadlab.dynamics.motor.lean_vehicle` or
+    whose controller is not a :func:`~quadlab.control.attitude.lean_controller`."""
     no_meas = np.zeros((1, 7))
     use_meas = X.shape[0] < 0
     s = np.zeros(NSCRATCH)
@@ -517,8 +520,10 @@ def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LO
     attitude error), runs its vehicles one by one instead (in parallel, :func:`run_vehicle`).
 
     ``DIST`` is ``(1, n_ticks, 6)`` (shared) or ``(N, n_ticks, 6)`` (one per vehicle).
-    A vehicle whose state turns non-finite stops being controlled and scored (where
-    :func:`run_vehicle` returns); in a block its (non-finite) state keeps being stepped.
+    A vehicle whose state turns non-finite stops being scored and logged (where
+    :func:`run_vehicle` returns), and its metrics and controller state are those of that
+    tick; in a block its (non-finite) lanes keep being computed and its final plant state
+    ``X`` is the non-finite state stepped on.
     """
     n = X.shape[0]
     shared = DIST.shape[0] == 1
