@@ -8,6 +8,9 @@ Cortex-M3 SysTick counts on that clock (25 MHz on mps2-an385, i.e. one tick per 
 instructions).  ``targets/m3/bench.cpp`` calibrates the ticks-to-instructions ratio at run
 time against an assembly loop of known length (2 instructions per pass), then times each
 block over 500 iterations, so the per-iteration count has a resolution of 0.1 instruction.
+The battery voltage fed to the flight-core passes changes on every tick (a 15.6 V pack
+read through the Due's ADC, dithering by +-1 LSB: ``targets/m3/pack_reading.hpp``), so
+the omega_max recomputation the loop does on a changed reading is in every count.
 These are *instructions*, not cycles: on the Due's Cortex-M3 (no FPU: every float
 operation is a soft-float library call, counted here) a cycle count needs a CPI
 assumption; the table gives the loop rate at CPI 1.0 (an upper bound: every M3
@@ -31,6 +34,13 @@ import fwbuild  # noqa: E402
 
 DUE_HZ = 84e6
 BUDGET = 20000
+#: the FlightCore::step passes of targets/m3/bench.cpp; each must stay within BUDGET
+STEP_PASSES = (
+    "flight_core_step_thesis",
+    "flight_core_step_thesis_mag100hz",
+    "flight_core_step_thesis_imu",
+    "flight_core_step_cascaded",
+)
 QEMU = [*fwbuild.QEMU_M3, "-icount", "shift=0"]
 
 
@@ -95,7 +105,7 @@ def report(b: dict[str, float], s: dict[str, dict[str, int]]) -> dict:
         "loop_iteration": loop,
         "loop_iteration_imu_only": loop_imu,
         "budget": BUDGET,
-        "within_budget": loop <= BUDGET,
+        "within_budget": all(b[k] <= BUDGET for k in STEP_PASSES),
         "due_loop_rate_hz_cpi1": DUE_HZ / loop,
         "due_loop_rate_hz_cpi1.5": DUE_HZ / (1.5 * loop),
         "cpu_share_at_500hz_cpi1.5": 500 * 1.5 * loop / DUE_HZ,
@@ -123,7 +133,8 @@ def main(argv=None) -> int:
     print(f"  {'calibration (insns per SysTick tick)':34s} {b['calibration_insns_per_tick']:10.4f}")
     print(
         f"loop iteration (FlightCore::step, thesis controller, MARG): {r['loop_iteration']:.0f} "
-        f"instructions; budget {BUDGET}: {'OK' if r['within_budget'] else 'OVER'}"
+        f"instructions; budget {BUDGET} in every configuration "
+        f"(max {max(b[k] for k in STEP_PASSES):.0f}): {'OK' if r['within_budget'] else 'OVER'}"
     )
     print(
         f"Due at 84 MHz: {r['due_loop_rate_hz_cpi1']:.0f} Hz at CPI 1.0 (upper bound), "

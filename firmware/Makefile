@@ -55,11 +55,11 @@ $(BUILD)/m3/core_tests.elf: $(CORE_SRC) $(TEST_SRC) $(CORE_HDR) $(M3_SRC) target
 m3-test: $(BUILD)/m3/core_tests.elf
 	timeout 120 $(QEMU) $(QEMU_FLAGS) -kernel $<
 
-$(BUILD)/m3/bench.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/bench.cpp targets/m3/armed_core.hpp targets/m3/mps2_an385.ld
+$(BUILD)/m3/bench.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/bench.cpp targets/m3/armed_core.hpp targets/m3/pack_reading.hpp targets/m3/mps2_an385.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/bench.cpp $(M3_SRC) $(ARM_LD) -Wl,-Map=$(BUILD)/m3/bench.map -o $@
 
-$(BUILD)/m3/flight_demo.elf: $(CORE_SRC) $(APP_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/hal_m3.cpp targets/m3/hal_m3.hpp targets/m3/flight_demo.cpp app/flight_loop.hpp hal/hal.hpp targets/m3/mps2_an385.ld
+$(BUILD)/m3/flight_demo.elf: $(CORE_SRC) $(APP_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/hal_m3.cpp targets/m3/hal_m3.hpp targets/m3/pack_reading.hpp targets/m3/flight_demo.cpp app/flight_loop.hpp hal/hal.hpp targets/m3/mps2_an385.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) $(APP_SRC) targets/m3/hal_m3.cpp targets/m3/flight_demo.cpp $(M3_SRC) $(ARM_LD) -o $@
 
@@ -71,7 +71,7 @@ $(BUILD)/m3/size_probe.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/size_pr
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/size_probe.cpp $(M3_SRC) $(subst -u _printf_float,,$(ARM_LD)) -Wl,-Map=$(BUILD)/m3/size_probe.map -o $@
 
 # Profiling driver for tools/m3_profile.py (QEMU execution trace, per-function counts).
-$(BUILD)/m3/profile.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/profile.cpp targets/m3/armed_core.hpp targets/m3/mps2_an385.ld
+$(BUILD)/m3/profile.elf: $(CORE_SRC) $(CORE_HDR) $(M3_SRC) targets/m3/profile.cpp targets/m3/armed_core.hpp targets/m3/pack_reading.hpp targets/m3/mps2_an385.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CXX) $(ARM_FLAGS) $(CORE_SRC) targets/m3/profile.cpp $(M3_SRC) $(ARM_LD) -o $@
 

@@ -396,8 +396,8 @@ def test_esc_map_matches_python_twin(lib, preset):
     np.testing.assert_allclose(pwm_c, pwm_py, atol=2e-3)
     for vb in (11.1, 14.8, 16.8):
         ws = lib.ql_esc_steady_speed(fw.ptr(st), vb)
-        # quadratic-root formula in float32: cancellation in -b + sqrt(b^2 - 4ac) costs
-        # ~b/(root) * eps ~ 1e-5 relative
+        # the root as p / (b + sqrt(b^2 + 2 d p)), no cancellation: ~2e-7 relative (the
+        # Python twin's -b + sqrt(b^2 - 4ac) in float32 lost ~1.7e-5 of it)
         assert ws == pytest.approx(steady_speed(cn, vb), rel=2e-5)
 
 

@@ -86,6 +86,11 @@ def test_benchmark_reports_instruction_counts():
     ):
         assert 100 < b[k] < 200000, (k, b[k])
     assert b["madgwick_imu"] < b["madgwick_marg"]
+    # the 20 000-instruction budget in every configuration (the battery reading changes on
+    # every tick, so omega_max is recomputed on every tick: no libm, no soft-float division)
+    for k in bench.STEP_PASSES:
+        assert b[k] <= bench.BUDGET, (k, b[k])
+    assert b["esc_steady_speed"] < 600, b["esc_steady_speed"]  # 1 281 with sqrtf and 3 divisions
     s = bench.sizes()
     assert s["size_probe"]["flash"] < 64 * 1024  # the Due has 512 KiB; the core is small
 

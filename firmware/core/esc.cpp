@@ -9,6 +9,13 @@ void EscMap::init(const EscSettings& settings) {
     _c1 = settings.ke > 0.0f ? settings.resistance * settings.torqueCoeff / settings.ke : 0.0f;
     _c0 = settings.resistance * settings.noLoadCurrent;
     _invGain = settings.gain > 0.0f ? 1.0f / settings.gain : 0.0f;
+    // steadySpeed's constants (bldc): b = K_e^2/R, b^2, 2 d, p = 2 K_e (v/R - i0) = p1 v - p0
+    const Real invR = settings.resistance > 0.0f ? 1.0f / settings.resistance : 0.0f;
+    _ssB = settings.ke * settings.ke * invR;
+    _ssB2 = _ssB * _ssB;
+    _ss2D = 2.0f * settings.torqueCoeff;
+    _ssP1 = 2.0f * settings.ke * invR;
+    _ssP0 = 2.0f * settings.ke * settings.noLoadCurrent;
 }
 
 Real EscMap::motorVoltage(Real omega) const {
@@ -45,20 +52,22 @@ void EscMap::pulsesUs(const Real omega[4], Real vBatt, bool armed, Real out[4]) 
 }
 
 Real EscMap::steadySpeed(Real v) const {
-    const EscSettings& s = _settings;
-    if (!(v > 0.0f)) {
+    if (!greaterThan(v, 0.0f)) {
         return 0.0f;
     }
-    if (s.model == MotorModel::Tf2) {
-        return s.gain * v;
+    if (_settings.model == MotorModel::Tf2) {
+        return _settings.gain * v;
     }
-    // K_e (v - K_e w)/R = d w^2 + K_e i0  ->  d w^2 + (K_e^2/R) w + K_e (i0 - v/R) = 0
-    const Real bq = s.ke * s.ke / s.resistance;
-    const Real cq = s.ke * (s.noLoadCurrent - v / s.resistance);
-    if (cq >= 0.0f) {
-        return 0.0f;
+    // K_e (v - K_e w)/R = d w^2 + K_e i0  ->  d w^2 + b w + c = 0 with b = K_e^2/R,
+    // c = K_e (i0 - v/R) = -p/2.  The positive root in the form without cancellation,
+    // w = p / (b + sqrt(b^2 + 2 d p)), every constant from init(): per call 2 multiplies,
+    // 3 adds, one fastSqrt and one fastDiv (the loop calls it whenever the measured
+    // battery voltage changes, i.e. nearly every tick on the board)
+    const Real p = _ssP1 * v - _ssP0;
+    if (!greaterThan(p, 0.0f)) {
+        return 0.0f;  // c >= 0: the voltage does not overcome the no-load current
     }
-    return (-bq + sqrtf(bq * bq - 4.0f * s.torqueCoeff * cq)) / (2.0f * s.torqueCoeff);
+    return fastDiv(p, _ssB + fastSqrt(_ssB2 + _ss2D * p));
 }
 
 Real EscMap::pulseUs(Real omega, Real vBatt, bool armed) const {

@@ -26,7 +26,8 @@ public:
     /// Motor voltage needed for a steady omega (rad/s); 0 for omega <= 0.
     Real motorVoltage(Real omega) const;
     /// Steady rotor speed (rad/s) at a constant motor voltage v: the mixer's omega_max at
-    /// the battery voltage (inverse of motorVoltage).
+    /// the battery voltage (inverse of motorVoltage).  Per-tick cost: constants from
+    /// init(), fastSqrt and fastDiv, no libm call and no soft-float division.
     Real steadySpeed(Real v) const;
     /// Pulse width (us) for omega at battery voltage vBatt; pwmMin when disarmed.
     Real pulseUs(Real omega, Real vBatt, bool armed) const;
@@ -40,6 +41,11 @@ private:
     Real _c1 = 0.0f;  ///< R d / K_e (bldc): V = omega (K_e + c1 omega) + c0
     Real _c0 = 0.0f;  ///< R i0
     Real _invGain = 1.0f;
+    Real _ssB = 0.0f;   ///< K_e^2 / R (steadySpeed)
+    Real _ssB2 = 0.0f;  ///< (K_e^2 / R)^2
+    Real _ss2D = 0.0f;  ///< 2 d
+    Real _ssP1 = 0.0f;  ///< 2 K_e / R
+    Real _ssP0 = 0.0f;  ///< 2 K_e i0
 };
 
 }  // namespace quadlab

@@ -228,7 +228,9 @@ const FlightOutputs& FlightCore::step(const FlightInputs& in) {
     }
     // 7. mixer with desaturation; omega_max is the steady speed at the battery voltage
     //    (what the motors can reach now), never above OMEGA_MAX; recomputed only when
-    //    the measured voltage changes
+    //    the measured voltage changes - on the board nearly every tick (the ADC reading
+    //    moves by an LSB or more), so steadySpeed is on the per-tick path (~380
+    //    instructions on the M3: fastSqrt + fastDiv, no libm)
     const Real v = greaterThan(in.batteryV, 0.0f) ? in.batteryV : s.nominalVoltage;
     if (!equalTo(v, _cachedV)) {
         _cachedV = v;

@@ -10,6 +10,7 @@
 
 #include "../../core/flight_core.hpp"
 #include "armed_core.hpp"
+#include "pack_reading.hpp"
 
 using namespace quadlab;
 
@@ -122,6 +123,15 @@ int main() {
     t1 = now();
     std::printf("BENCH mixer_and_esc %.1f\n", ipt * elapsed(t0, t1) / n);
 
+    // --- omega_max at the measured battery voltage (EscMap::steadySpeed): FlightCore::step
+    //     recomputes it whenever the reading changes, i.e. nearly every tick on the board
+    static Real packV[64];
+    for (int i = 0; i < 64; ++i) packV[i] = ditheredPackVolts(static_cast<uint32_t>(i));
+    t0 = now();
+    for (int i = 0; i < n; ++i) sink = sink + esc.steadySpeed(packV[i & 63]);
+    t1 = now();
+    std::printf("BENCH esc_steady_speed %.1f\n", ipt * elapsed(t0, t1) / n);
+
     // --- the whole loop iteration: FlightCore::step, armed and flying (MARG + safety +
     //     thesis controller + thrust + mixer + ESC map + kill)
     FlightCore core;
@@ -151,6 +161,7 @@ int main() {
             in.imu.accel = s.accel[i & 63];
             in.imu.mag = s.mag[i & 63];
             in.imu.magFresh = pass.magEvery > 0 && (i % pass.magEvery) == 0;
+            in.batteryV = ditheredPackVolts(static_cast<uint32_t>(i));  // changes every tick
             sink = sink + static_cast<float>(core.step(in).pwmUs[0]);
         }
         t1 = now();

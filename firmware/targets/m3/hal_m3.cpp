@@ -1,6 +1,7 @@
 #include "hal_m3.hpp"
 
 #include "../../core/radio_packet.hpp"
+#include "pack_reading.hpp"
 
 namespace quadlab {
 
@@ -38,6 +39,8 @@ ImuSample M3Hal::readImu() {
     s.valid = true;
     return s;
 }
+
+float M3Hal::batteryVolts() { return ditheredPackVolts(_batteryReads++); }
 
 void M3Hal::writeMotors(const uint16_t pwmUs[kMotors]) {
     for (int i = 0; i < kMotors; ++i) motors[i] = pwmUs[i];

@@ -4,6 +4,7 @@
 // is slow): a few iterations per pass are enough, every iteration does the same work.
 #include "../../core/flight_core.hpp"
 #include "armed_core.hpp"
+#include "pack_reading.hpp"
 
 using namespace quadlab;
 
@@ -41,6 +42,7 @@ int main() {
             in.imu.accel = accel[i];
             in.imu.mag = mag[i];
             in.imu.magFresh = marg[p];
+            in.batteryV = ditheredPackVolts(static_cast<uint32_t>(i));  // as the benchmark
             acc += core.step(in).pwmUs[0];
         }
         profileMark(-(p + 1));

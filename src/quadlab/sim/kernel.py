@@ -509,7 +509,6 @@ def _run_vehicles(X, C, CC, CN, CS, sp, DIST, shared, k_start, k_stop, substeps,
                     substeps, dt_ctrl, LOG[v], log_every, ACC[v], AUX[v], s, no_meas, use_meas, onoise, outer)
 
 
-@parallel_kernel
 def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
               ACC, AUX, onoise, outer):
     """:func:`run_vehicle` for every row of the batch arrays, in parallel blocks of
@@ -525,6 +524,24 @@ def run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LO
     tick; in a block its (non-finite) lanes keep being computed and its final plant state
     ``X`` is the non-finite state stepped on.
     """
+    # Both block drivers are first called here, outside the parallel loop, for zero ticks
+    # on the first vehicle (nothing changes): compiled from inside a prange body, numba
+    # takes about twice as long over them (measured: 38 s instead of 18 s for _run_block).
+    # From the on-disk cache both calls cost microseconds.
+    if X.shape[0] == 0:
+        return
+    args = (sp, DIST[:1], DIST.shape[0] == 1, k_start, k_start, substeps, dt_ctrl, LOG[:1], log_every,
+            ACC[:1], AUX[:1], onoise, outer)
+    _run_block(X[:1], C[:1], CC[:1], CN[:1], CS[:1], *args)
+    _run_vehicles(X[:1], C[:1], CC[:1], CN[:1], CS[:1], *args)
+    _run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
+               ACC, AUX, onoise, outer)
+
+
+@parallel_kernel
+def _run_batch(X, C, CC, CN, CS, sp, DIST, k_start, k_stop, substeps, dt_ctrl, LOG, log_every,
+               ACC, AUX, onoise, outer):
+    """The parallel loop of :func:`run_batch` (over blocks, or over vehicles)."""
     n = X.shape[0]
     shared = DIST.shape[0] == 1
     small = n < BLOCK // 2
