@@ -100,11 +100,15 @@ int main() {
     t1 = now();
     std::printf("BENCH thesis_controller %.1f\n", ipt * elapsed(t0, t1) / n);
 
-    // --- cascaded controller
+    // --- cascaded controller: updateEuler, the entry point FlightCore::step calls (Euler
+    //     setpoint, error q* (x) q_sp without forming q_sp), with the Euler angles of q
+    //     computed in the loop like the thesis row's; a non-zero setpoint (libm's sin/cos
+    //     take a shortcut at 0) away from qa
     CascadedController cc;
     cc.init(fs.cascaded);
+    const Vec3 spc = {0.2f, 0.05f, 0.1f};
     t0 = now();
-    for (int i = 0; i < n; ++i) sink = sink + cc.update(kQuatIdentity, qa, s.gyro[i & 63], 0.002f, none).torque.x;
+    for (int i = 0; i < n; ++i) sink = sink + cc.updateEuler(spc, qa, quatToEuler(qa), s.gyro[i & 63], 0.002f, none).torque.x;
     t1 = now();
     std::printf("BENCH cascaded_controller %.1f\n", ipt * elapsed(t0, t1) / n);
 
