@@ -18,6 +18,11 @@
 //   fastNormalize3/4(v)  v / |v| in place, each component within 0.6 ulp; false (v kept)
 //                    exactly when the float32 sum of squares is zero or not finite
 //   fastInvNorm4(v)  1 / |v| within 0.55 ulp, 0 where fastNormalize4 would say false
+//                    (both bounds on the fixed-point path only: a subnormal component,
+//                    the largest |v_i| >= 2^62 or < 2^-60, or components more than 60
+//                    binades apart take the float code, fastInvSqrt(n2) v_i, whose error
+//                    is the float code's: measured 2.4 ulp per component and 1.8 ulp for
+//                    1/|v| while n2 is normal, far more once n2 is subnormal, |v| < 2^-63)
 //   fastAtan2(y, x)  within 0.84 ulp, and 0.5 ulp + 1.6e-8 rad, of the exact atan2; the
 //                    direct octant (|y| <= |x|, x > 0) keeps a small angle's relative precision
 //   fastAsin(s)      atan2(s, sqrt(1 - s^2)): within 1.5 ulp of asin(s)
