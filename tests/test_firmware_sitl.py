@@ -474,18 +474,18 @@ def test_the_marg_difference_is_the_magnetometer_schedule(sitl, marg_pair):
     assert d_drdy[0] > 5 * d_every[0] and d_drdy[2] > 5 * d_every[2], (d_drdy, d_every)
 
 
-@pytest.mark.parametrize("fault", ["nan", "invalid"])
-def test_bad_imu_samples_never_stall_the_loop(sitl, af, fault):
+def test_bad_imu_samples_never_stall_the_loop(sitl, af):
     """A sensor sample the firmware must not use: NaN values flagged valid (the core's own
     finiteness check) or a failed read (the HAL's valid flag cleared).  10 ms of them,
     shorter than IMU_TO_MS (20 ms): the firmware holds the last rate, keeps flying and
     armed; 100 ms: it disarms with reason IMU failure 20 ms after the last good sample,
-    outputs stop pulses.  Every tick runs in both (the loop never stalls).  Both kinds give
-    the same flight.  (The loop's imuFailures counter is not exposed through the C ABI, so
-    it is not checked here.)"""
+    outputs stop pulses.  Every tick runs in both (the loop never stalls).  Both kinds fly
+    in this test and give the same flight, bit for bit: attitude and pulses compared with
+    assert_array_equal.  (The loop's imuFailures counter is not exposed through the C ABI,
+    so it is not checked here.)"""
     params = sitl.params_from_airframe(af)
 
-    def fly(t_end):
+    def fly(fault, t_end):
         return sitl.fly(
             af,
             sitl.Script(throttle=lambda t: None),
@@ -496,14 +496,22 @@ def test_bad_imu_samples_never_stall_the_loop(sitl, af, fault):
             imu_fault=lambda t: fault if 0.5 <= t < t_end - 1e-9 else None,
         )
 
-    short, long = fly(0.51), fly(0.6)
-    for r, bad in ((short, 5), (long, 50)):
+    runs = {(fault, t_end): fly(fault, t_end) for fault in ("nan", "invalid") for t_end in (0.51, 0.6)}
+    for (fault, t_end), r in runs.items():
+        bad = 5 if t_end < 0.55 else 50
         assert r.info["ticks_run"] == len(r.t) == 750
         assert r.info["imu_nonfinite"] == (bad if fault == "nan" else 0)
-    assert set(short.mode.tolist()) == {ARMED} and np.abs(short.euler[:, :2]).max() < 0.02
-    changes = [(round(float(long.t[j]), 3), int(long.mode[j])) for j in np.flatnonzero(np.diff(long.mode)) + 1]
-    assert changes == [(0.52, DISARMED)], changes
-    assert long.disarm_reason[-1] == IMU_FAILURE and (long.pwm[-1] == 1000.0).all()
+    for t_end in (0.51, 0.6):  # NaN samples and failed reads fly identically
+        nan, invalid = runs[("nan", t_end)], runs[("invalid", t_end)]
+        np.testing.assert_array_equal(nan.euler, invalid.euler)
+        np.testing.assert_array_equal(nan.pwm, invalid.pwm)
+        np.testing.assert_array_equal(nan.mode, invalid.mode)
+    for fault in ("nan", "invalid"):
+        short, long = runs[(fault, 0.51)], runs[(fault, 0.6)]
+        assert set(short.mode.tolist()) == {ARMED} and np.abs(short.euler[:, :2]).max() < 0.02
+        changes = [(round(float(long.t[j]), 3), int(long.mode[j])) for j in np.flatnonzero(np.diff(long.mode)) + 1]
+        assert changes == [(0.52, DISARMED)], changes
+        assert long.disarm_reason[-1] == IMU_FAILURE and (long.pwm[-1] == 1000.0).all()
 
 
 def test_link_loss_touchdown_seen_by_the_sonar_model(sitl, af):
