@@ -514,6 +514,30 @@ def test_bad_imu_samples_never_stall_the_loop(sitl, af):
         assert long.disarm_reason[-1] == IMU_FAILURE and (long.pwm[-1] == 1000.0).all()
 
 
+def test_a_short_disturbance_table_holds_its_last_row_for_physics_and_sensors(sitl, af):
+    """Past the end of the disturbance table the last row is held, for the physics and for
+    the specific force the sensor models see alike: flying a 0.1 s table (a 2 N push north
+    and 0.02 N m of yaw torque from 0.05 s on) for 0.3 s is bit for bit the flight on the
+    table padded with its last row.  (The sensor models used to get zeros there while the
+    physics held the row.)"""
+    params = sitl.params_from_airframe(af)
+    table = np.zeros((50, 6))
+    table[25:, 0] = 2.0
+    table[25:, 5] = 0.02
+    padded = np.r_[table, np.repeat(table[-1:], 100, axis=0)]
+
+    def fly(d):
+        return sitl.fly(
+            af, sitl.Script(throttle=lambda t: None), 0.3, sensors="model", in_air=True,
+            params=params, disturbance=d,
+        )
+
+    short, full = fly(table), fly(padded)
+    assert set(short.mode.tolist()) == {ARMED}
+    for name in ("euler", "euler_fc", "pos", "vel", "pwm"):
+        np.testing.assert_array_equal(getattr(short, name), getattr(full, name), err_msg=name)
+
+
 def test_link_loss_touchdown_seen_by_the_sonar_model(sitl, af):
     """The whole bench sequence on the sensor models and the firmware's own estimate: IMU
     calibration on the noisy (vibration-free, rotors stopped) samples, arming, take-off,

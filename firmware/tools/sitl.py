@@ -245,10 +245,11 @@ def fly(
     ``round_pwm``: the Python controller's pulses rounded to whole us, as the firmware's
     output registers hold them (for comparisons).  ``disturbance``: per-tick external
     force and torque, shape (ticks, >= 6): N in NED, N m in FRD
-    (``Scenario.disturbance_table``).  ``in_air``: start hovering at the rotors' hover
-    speed with no ground (as ``quadlab simulate`` does), IMU calibration marked done
-    (zero offsets) and an arm request with the throttle low in the first packet, so the
-    firmware is flying from the first ticks.
+    (``Scenario.disturbance_table``); past its last row that row is held (for the physics
+    and, with ``sensors="model"``, the specific force the sensor models see).  ``in_air``:
+    start hovering at the rotors' hover speed with no ground (as ``quadlab simulate``
+    does), IMU calibration marked done (zero offsets) and an arm request with the throttle
+    low in the first packet, so the firmware is flying from the first ticks.
 
     ``sensors="model"``: the firmware reads quadlab's sensor models (``suite``, default
     ``due_suite(af)``) through ``due_hal_sample``; ``use_mag=False`` flies without the
@@ -302,8 +303,10 @@ def fly(
         mag_held = None
         suite = suite or due_suite(af)
         st_s = suite_init(suite, rng=rng, dt=dt_ctrl)
-        no_dist = np.zeros(6)
     f0, m0 = np.zeros(3), np.zeros(3)
+    # this tick's disturbance row; past the end of the table the last row is held, for the
+    # physics and the sensor models alike
+    drow = np.zeros(6)
     lib = fwbuild.load_shim()
     h = lib.ql_sitl_new(1000)
     for k, v in (params or {}).items():
@@ -344,8 +347,9 @@ def fly(
         now_us = 3000 + int(round(t * 1e6))  # the first tick is due at 1000 + one period
         q = x[L.QUAT].copy()
         on_ground = not in_air and x[2] >= 0.0 and x[5] >= 0.0  # in the air there is no ground
+        if disturbance is not None and k < len(disturbance):
+            drow = disturbance[k]
         if sensors == "model":
-            drow = disturbance[k] if disturbance is not None and k < len(disturbance) else no_dist
             truth = SensorTruth(
                 f_b=_model_f_b(c, x, drow, on_ground),
                 omega_b=x[L.OMEGA].copy(),
@@ -422,9 +426,8 @@ def fly(
             pwm = np.round(py_pwm) if round_pwm else py_pwm.copy()
             mode, armed, eul_fc = 1, True, cmd[11:14].copy()
             disarm = 0
-        if disturbance is not None and k < len(disturbance):
-            f0[:] = disturbance[k, 0:3]
-            m0[:] = disturbance[k, 3:6]
+        f0[:] = drow[0:3]
+        m0[:] = drow[3:6]
         for _ in range(2):
             K.physics_step(c, x, pwm, f0, m0, aux)
             if not in_air and x[2] > 0.0:  # the ground: z = 0, resting when pushed into it
