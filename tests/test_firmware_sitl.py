@@ -573,3 +573,24 @@ def test_quadlab_sitl_sensors_model_prints_both_estimator_runs(capsys):
     m = re.search(r"roll ([\d.]+)°, pitch ([\d.]+)°, yaw ([\d.]+)°", out)
     assert m and float(m.group(1)) < 1.5 and float(m.group(2)) < 1.5
     assert re.search(r"RMS estimation error firmware / Python: roll [\d.]+° / [\d.]+°", out)
+
+
+def test_options_that_would_be_ignored_are_errors(sitl, af, short_estimator_scenario, capsys):
+    """fly_scenario's estimator= and suite= configure the sensor models: without
+    sensors="model" they would be ignored; an explicit estimator= would override MADG_BETA
+    / MADG_ZETA given in extra_params; `quadlab sitl --failsafe` flies fixed lengths, so
+    --duration would be ignored.  Each is a one-line error instead."""
+    from quadlab.cli import main
+    from quadlab.errors import ConfigError
+
+    sc = short_estimator_scenario
+    cfg = sitl.estimator_for(sc)
+    with pytest.raises(ConfigError, match="sensors='model'"):
+        sitl.fly_scenario(sc, estimator=cfg)
+    with pytest.raises(ConfigError, match="sensors='model'"):
+        sitl.fly_scenario(sc, af, suite=sitl.due_suite(af))
+    with pytest.raises(ConfigError, match="not both"):
+        sitl.fly_scenario(sc, sensors="model", estimator=cfg, extra_params={"MADG_BETA": 0.05})
+    assert main(["sitl", "--failsafe", "link-loss", "--duration", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "--duration" in err and "--failsafe" in err and len(err.strip().splitlines()) == 1

@@ -544,16 +544,30 @@ def fly_scenario(
     simulate``; returns the :class:`SitlRun`.
 
     ``sensors="model"``: the firmware flies on its own Madgwick estimate, fed by
-    ``due_suite(af, estimator)``; ``estimator`` (default ``estimator_for(sc)``: the
-    scenario's ``[estimator]``, else the firmware's own defaults) sets ``MADG_BETA``,
-    ``MADG_ZETA`` and whether the AK8963 is fitted.  The random draws happen in
+    ``suite`` (default ``due_suite(af, estimator)``); ``estimator`` (default
+    ``estimator_for(sc)``: the scenario's ``[estimator]``, else the firmware's own
+    defaults, with ``MADG_BETA``/``MADG_ZETA`` from ``extra_params`` if given there) sets
+    ``MADG_BETA``, ``MADG_ZETA`` and whether the AK8963 is fitted.  ``estimator`` or
+    ``suite`` without ``sensors="model"``, or ``estimator`` together with ``MADG_BETA`` or
+    ``MADG_ZETA`` in ``extra_params``, raise ``ConfigError`` (either would be ignored).  The random draws happen in
     ``quadlab simulate``'s order (the disturbances, then the sensor suite's set-up, then
     each tick's noise, all from ``numpy.random.default_rng(seed)``), so
     ``simulate(replace(af, sensors=suite), replace(sc, estimator=cfg), seed=seed)`` flies
     the same noise (``info["suite"]``, ``info["estimator"]``)."""
+    from quadlab.errors import ConfigError
     from quadlab.params import load_airframe
     from quadlab.sim.closed_loop import initial_state
 
+    if sensors != "model" and (estimator is not None or suite is not None):
+        raise ConfigError(
+            f"fly_scenario: estimator= and suite= configure the sensor models, which fly only "
+            f"with sensors='model' (got sensors={sensors!r})"
+        )
+    if estimator is not None and {"MADG_BETA", "MADG_ZETA"} & set(extra_params or {}):
+        raise ConfigError(
+            "fly_scenario: estimator= sets MADG_BETA and MADG_ZETA; give the Madgwick gains "
+            "either there or in extra_params, not both"
+        )
     af = af or load_airframe(sc.airframe)
     dt = 0.002
     t = np.arange(int(round(sc.duration_s / dt))) * dt

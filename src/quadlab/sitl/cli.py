@@ -74,7 +74,7 @@ def add_arguments(p):
                         "Madgwick estimate, fed by quadlab's MPU9250/AK8963/HC-SR04 models, compared "
                         "with quadlab simulate's estimator loop on the same sensors and noise")
     p.add_argument("--duration", type=float, default=None, metavar="S",
-                   help="fly only the first S seconds of the scenario")
+                   help="fly only the first S seconds of the scenario (not with --failsafe)")
     p.add_argument("--no-compare", action="store_true", help="skip the Python simulator run")
     p.add_argument("--seed", type=int, default=0, help="seed of the disturbances and the sensor noise")
 
@@ -93,6 +93,8 @@ def run(args) -> int:
     from quadlab.sim.metrics import metrics_table
     from quadlab.sim.scenario import load_scenario
 
+    if args.failsafe and args.duration is not None:
+        raise QuadlabError("--duration cuts a scenario; the --failsafe flights have fixed lengths (9 s / 10 s)")
     sitl = _load()
     udp = (0, args.mavlink_port) if args.mavlink_port else None
     if args.failsafe:
