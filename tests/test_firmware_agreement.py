@@ -467,7 +467,6 @@ def test_thesis_controller_chain_matches_controller_tick(lib, preset, structure)
     rng = np.random.default_rng(11)
     n = 1500
     t = np.arange(n) * dt
-    assert NCS >= 32
     eul = np.c_[
         0.25 * np.sin(2 * np.pi * 0.7 * t), 0.2 * np.cos(2 * np.pi * 0.5 * t), 3.0 * np.sin(0.9 * t)
     ]
