@@ -686,7 +686,8 @@ def compare(
     the loop on the same suite, gains and noise (:func:`simulate_like`).  Returns the two
     runs, their step metrics, the largest true-attitude difference (rad, per axis, the
     SITL log being one tick behind simulate's) and, with the models, each one's RMS
-    estimation error (estimate - truth, Euler angles, rad)."""
+    estimation error (estimate - truth at the instant of the sample it came from, Euler
+    angles, rad)."""
     from quadlab.params import load_airframe
     from quadlab.sim.closed_loop import simulate
     from quadlab.sim.metrics import run_step_metrics
@@ -717,7 +718,9 @@ def compare(
     }
     if sensors == "model":
         est_py = np.c_[res.log["roll_est"], res.log["pitch_est"], res.log["yaw_est"]]
-        out["est_rms_firmware"] = np.sqrt((_wrap(run.euler_fc - run.euler) ** 2).mean(axis=0))
+        # the estimate of tick k is from the sample at the start of the tick, i.e. of the
+        # state logged after tick k - 1 (euler[k - 1]); simulate logs both at the start
+        out["est_rms_firmware"] = np.sqrt((_wrap(run.euler_fc[1:] - run.euler[:-1]) ** 2).mean(axis=0))
         out["est_rms_simulate"] = np.sqrt((_wrap(est_py - true_py) ** 2).mean(axis=0))
     return out
 
