@@ -92,7 +92,7 @@ def test_firmware_flies_on_its_own_madgwick_estimate(sitl, af):
     """With its own estimator on an ideal IMU the firmware takes off and stays upright.
     Finding (reported, not hidden): during the 1 s roll hold the accelerometer sees the
     thrust axis, not gravity, so Madgwick (beta 0.1) pulls the estimate towards level and
-    the true roll overshoots (0.33 rad for a 0.2 rad setpoint in this drag-free plant)."""
+    the true roll overshoots (0.38 rad for a 0.2 rad setpoint in this drag-free plant)."""
     step = dict(euler_sp=lambda t: (0.2, 0.0, 0.0) if 3.0 <= t < 4.0 else (0.0, 0.0, 0.0))
     r = sitl.fly(af, _script(sitl, **step), 6.0)
     i = slice(int(1.7 / 0.002), None)
@@ -226,9 +226,9 @@ def test_thesis_scenarios_with_the_firmware_in_the_loop_match_quadlab_simulate(s
     (airframe TOML -> firmware parameters, in-air start, the scenario's disturbances).
     Trajectories: the closed loops amplify the firmware's whole-microsecond pulses and
     float32 rounding (rounding the Python pulses too does not make them equal: a single
-    0.5 us flip changes the path), measured <= 2.2e-3 rad; bound 5e-3 rad.  quadlab's step
+    0.5 us flip changes the path), measured <= 2.3e-3 rad; bound 5e-3 rad.  quadlab's step
     metrics are compared where the steps are large next to that (>= 5 deg): rise time
-    within 20 ms (measured 18), overshoot within 2.5 points (2.0), IAE within 15 % (14)."""
+    within 20 ms (measured 14), overshoot within 2.5 points (2.1), IAE within 15 % (13)."""
     from quadlab.params import load_airframe
     from quadlab.sim.closed_loop import simulate
     from quadlab.sim.metrics import run_step_metrics
@@ -401,7 +401,7 @@ def test_firmware_on_its_own_imu_estimate_matches_simulate_with_the_estimator(si
     same suite, gains and noise.  Both filters start at identity here (the first
     accelerometer sample is the settled level one), so only float32, whole-us pulses and
     the HAL's gyro scale (+0.098 %) differ.  Measured over seeds 0-9: attitude <= 3.8e-3
-    rad apart (roll; pitch 9e-4, yaw 7e-5), first-step rise <= 2 ms (one tick), overshoot
+    rad apart (roll; pitch 1.0e-3, yaw 7e-5), first-step rise <= 2 ms (one tick), overshoot
     <= 0.5 points, IAE <= 1.0 % (0.6 % of it the SITL log being one tick later), RMS
     estimation error <= 2 % apart.  Bounds: 6e-3 rad, 4 ms, 1.5 points, 3 %, 10 %.
     Both show the estimator bias under thrust: holding the bank, the accelerometer sees
@@ -450,7 +450,7 @@ def test_firmware_on_its_own_marg_estimate_flies_like_simulate(sitl, marg_pair):
     identity while the Python filter starts from its first accelerometer/magnetometer
     sample (heading = the 1.5 deg declination +- the 0.9 deg of one sample's noise).
     Measured over seeds 0-9: roll <= 0.95 deg apart, pitch <= 0.83, yaw <= 3.2; first
-    step rise <= 4 ms, overshoot <= 5.8 points, IAE <= 5.1 %.  Bounds: 1.5 deg roll and
+    step rise <= 4 ms, overshoot <= 5.9 points, IAE <= 5.1 %.  Bounds: 1.5 deg roll and
     pitch, 4 deg yaw, 6 ms, 8 points, 8 %."""
     from quadlab.sim.metrics import run_step_metrics
 
@@ -543,7 +543,7 @@ def test_link_loss_touchdown_seen_by_the_sonar_model(sitl, af):
     calibration on the noisy (vibration-free, rotors stopped) samples, arming, take-off,
     link loss at 3 s, the failsafe descent and the touchdown seen by the HC-SR04 model
     (20 Hz, 15 deg cone, 1 % dropouts, 8 cm when landed): disarmed with reason Landed,
-    before FS_DESC_MS.  Measured: touchdown at 0.60 m/s, disarmed 0.44 s later."""
+    before FS_DESC_MS.  Measured: touchdown at 0.60 m/s, disarmed 0.48 s later."""
     script = _script(
         sitl,
         throttle=lambda t: 0.0 if t < 1.7 else (0.55 if t < 2.4 else None),
