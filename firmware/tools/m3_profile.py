@@ -5,7 +5,9 @@ block per executed instruction), cuts the trace at the ``profileMark`` calls of
 ``targets/m3/profile.cpp`` and prints, per pass, the instructions per iteration spent in
 each function itself (self) and in it and everything it calls (inclusive), with the calls
 per iteration.  A development tool, slower than ``benchmarks/firmware.py`` and not a
-substitute for it (the counts agree to the instruction, the timing loop aside).
+substitute for it: its passes fly 20 other samples right after arming, so their counts
+differ from the benchmark's by a few per cent (measured: thesis MARG 16 643 against
+16 890, cascade 19 134 against 18 244).
 
 Run: ``python3 firmware/tools/m3_profile.py [--top N]``.
 """
