@@ -594,3 +594,7 @@ def test_options_that_would_be_ignored_are_errors(sitl, af, short_estimator_scen
     assert main(["sitl", "--failsafe", "link-loss", "--duration", "2"]) == 2
     err = capsys.readouterr().err
     assert "--duration" in err and "--failsafe" in err and len(err.strip().splitlines()) == 1
+    for extra in (["fig_III_14_deg"], ["--no-compare"]):
+        assert main(["sitl", "--failsafe", "low-battery", *extra]) == 2
+        err = capsys.readouterr().err
+        assert "--failsafe" in err and extra[0] in err and len(err.strip().splitlines()) == 1

@@ -62,7 +62,7 @@ def _load():
 
 
 def add_arguments(p):
-    p.add_argument("scenario", nargs="?", default="fig_III_13",
+    p.add_argument("scenario", nargs="?", default=None,
                    help="scenario to fly (default fig_III_13, the thesis's Figure III-13)")
     p.add_argument("--airframe", default=None, help="preset or airframe .toml (default: the scenario's)")
     p.add_argument("--failsafe", choices=["link-loss", "low-battery"], default=None,
@@ -95,6 +95,10 @@ def run(args) -> int:
 
     if args.failsafe and args.duration is not None:
         raise QuadlabError("--duration cuts a scenario; the --failsafe flights have fixed lengths (9 s / 10 s)")
+    if args.failsafe and (args.scenario is not None or args.no_compare):
+        what = f"a scenario ('{args.scenario}')" if args.scenario is not None else "--no-compare"
+        raise QuadlabError(f"--failsafe flies its own take-off script with no Python comparison: {what} "
+                           f"does not apply")
     sitl = _load()
     udp = (0, args.mavlink_port) if args.mavlink_port else None
     if args.failsafe:
@@ -124,7 +128,7 @@ def run(args) -> int:
               + f", altitude {-r.pos[-1, 2]:.2f} m")
         return 0
 
-    sc = load_scenario(args.scenario)
+    sc = load_scenario(args.scenario or "fig_III_13")
     if args.duration is not None:
         if not (args.duration > 0 and math.isfinite(args.duration)):
             raise QuadlabError(f"--duration: expected a positive number of seconds, got {args.duration}")
