@@ -7,18 +7,11 @@ failure.  And the layering rules: only the Due target includes Arduino headers."
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import subprocess
-from pathlib import Path
 
+import fwbuild as fw  # firmware/tools, on sys.path from conftest.py
 import pytest
-
-_spec = importlib.util.spec_from_file_location(
-    "fwbuild", Path(__file__).resolve().parents[1] / "firmware" / "tools" / "fwbuild.py"
-)
-fw = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(fw)
 
 pytestmark = [
     pytest.mark.firmware,

@@ -5,20 +5,13 @@ calibration, with the reason; accepted after), watch telemetry, disarm."""
 
 from __future__ import annotations
 
-import importlib.util
 import io
 import socket
-import sys
 import threading
 import time
-from pathlib import Path
 
+import fwbuild as fw  # firmware/tools, on sys.path from conftest.py
 import pytest
-
-_tools = Path(__file__).resolve().parents[1] / "firmware" / "tools"
-_spec = importlib.util.spec_from_file_location("fwbuild", _tools / "fwbuild.py")
-fw = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(fw)
 
 pytestmark = [
     pytest.mark.firmware,
@@ -36,8 +29,6 @@ def _free_udp_port() -> int:
 
 def test_link_tool_against_the_sitl(tmp_path):
     pytest.importorskip("pymavlink")
-    sys.path.insert(0, str(_tools))
-    sys.modules.setdefault("fwbuild", fw)
     import gcs_link as link
     import sitl
     from pymavlink.dialects.v20 import common as mav

@@ -4,19 +4,14 @@ and the exit status comes back; the benchmark stays within its instruction budge
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import subprocess
 from pathlib import Path
 
+import fwbuild as fw  # firmware/tools, on sys.path from conftest.py
 import pytest
 
 _root = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location(
-    "fwbuild", _root / "firmware" / "tools" / "fwbuild.py"
-)
-fw = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(fw)
 
 pytestmark = [
     pytest.mark.firmware,

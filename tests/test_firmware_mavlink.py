@@ -6,20 +6,14 @@ outputs stay safe.  Headers are generated at build time by pymavlink's mavgen.""
 
 from __future__ import annotations
 
-import importlib.util
 import random
 import struct
 import subprocess
 from collections import Counter
 from pathlib import Path
 
+import fwbuild as fw  # firmware/tools, on sys.path from conftest.py
 import pytest
-
-_spec = importlib.util.spec_from_file_location(
-    "fwbuild", Path(__file__).resolve().parents[1] / "firmware" / "tools" / "fwbuild.py"
-)
-fw = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(fw)
 
 mavlink2 = pytest.importorskip("pymavlink.dialects.v20.common")
 

@@ -16,17 +16,11 @@ in the loop on the same suite, gains and noise (``sitl.simulate_like``)."""
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
-import sys
 from pathlib import Path
 
+import fwbuild as fw  # firmware/tools, on sys.path from conftest.py
 import numpy as np
 import pytest
-
-_tools = Path(__file__).resolve().parents[1] / "firmware" / "tools"
-_spec = importlib.util.spec_from_file_location("fwbuild", _tools / "fwbuild.py")
-fw = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(fw)
 
 pytestmark = [
     pytest.mark.firmware,
@@ -39,8 +33,6 @@ LINK_LOSS_TIMEOUT, IMU_FAILURE, BATTERY_LANDED, LANDED = 2, 3, 5, 6
 
 @pytest.fixture(scope="module")
 def sitl():
-    sys.path.insert(0, str(_tools))
-    sys.modules.setdefault("fwbuild", fw)
     import sitl as module
 
     return module
