@@ -87,10 +87,8 @@ def _transitions(run):
 
 
 def run(args) -> int:
-    import numpy as np
 
     from quadlab.params.loader import load_airframe
-    from quadlab.sim.metrics import metrics_table
     from quadlab.sim.scenario import load_scenario
 
     if args.failsafe and args.duration is not None:
@@ -137,28 +135,39 @@ def run(args) -> int:
     print(f"quadlab sitl: scenario '{sc.name}' on '{af.name}' with the firmware in the loop")
     if args.sensors == "model":
         return _run_on_estimate(sitl, sc, af, args, udp)
-    if args.no_compare:
-        fw_run = sitl.fly_scenario(sc, af, seed=args.seed, truth_attitude=True, mavlink_udp=udp)
-        print("\nfirmware on the true attitude (float32, whole-µs pulses):")
-        print(metrics_table(sitl.step_metrics_of(fw_run, sc)))
-        return 0
     # both on the true attitude (the Python side whatever the scenario's [estimator] says)
-    r = sitl.compare(sc, af, sensors="ideal", seed=args.seed, mavlink_udp=udp)
-    print("\nfirmware on the true attitude (float32, whole-µs pulses):")
+    _fly_and_compare(sitl, sc, af, args, udp, "ideal", "firmware on the true attitude",
+                     "quadlab simulate (Python controller, true attitude)")
+    return 0
+
+
+def _fly_and_compare(sitl, sc, af, args, udp, sensors, fw_title, py_title):
+    """Fly ``sc`` with the firmware and print its step metrics; unless ``--no-compare``,
+    beside quadlab simulate's and with the largest attitude difference.  Returns
+    :func:`sitl.compare`'s result, or None."""
+    import numpy as np
+
+    from quadlab.sim.metrics import metrics_table
+
+    how = dict(truth_attitude=True) if sensors == "ideal" else dict(sensors="model")
+    print(f"\n{fw_title} (float32, whole-µs pulses):")
+    if args.no_compare:
+        run = sitl.fly_scenario(sc, af, seed=args.seed, mavlink_udp=udp, **how)
+        print(metrics_table(sitl.step_metrics_of(run, sc)))
+        return None
+    r = sitl.compare(sc, af, sensors=sensors, seed=args.seed, mavlink_udp=udp)
     print(metrics_table(r["m_firmware"]))
-    print("\nquadlab simulate (Python controller, true attitude):")
+    print(f"\n{py_title}:")
     print(metrics_table(r["m_simulate"]))
     d = np.degrees(r["max_angle_diff"])
     print(f"\nmax |firmware − Python| attitude: roll {d[0]:.3f}°, pitch {d[1]:.3f}°, yaw {d[2]:.3f}°")
-    return 0
+    return r
 
 
 def _run_on_estimate(sitl, sc, af, args, udp) -> int:
     """--sensors model: the firmware on its own Madgwick fed by the sensor models, beside
     quadlab simulate's estimator loop on the same suite, gains, seed (so the same noise)."""
     import numpy as np
-
-    from quadlab.sim.metrics import metrics_table
 
     try:
         cfg = sitl.estimator_for(sc)
@@ -167,19 +176,11 @@ def _run_on_estimate(sitl, sc, af, args, udp) -> int:
     mag = "MARG, AK8963 at 100 Hz" if cfg.use_mag else "IMU only (no magnetometer)"
     print(f"  sensors: quadlab's MPU9250/AK8963/HC-SR04 models as the Due sets its chips up, seed {args.seed}; "
           f"Madgwick beta {cfg.beta:g}, zeta {cfg.zeta:g}, {mag}")
-    if args.no_compare:
-        run = sitl.fly_scenario(sc, af, seed=args.seed, sensors="model", mavlink_udp=udp)
-        print("\nfirmware on its own estimate (float32, whole-µs pulses):")
-        print(metrics_table(sitl.step_metrics_of(run, sc)))
+    r = _fly_and_compare(sitl, sc, af, args, udp, "model", "firmware on its own estimate",
+                         "quadlab simulate, estimator in the loop (Python Madgwick, same sensors and noise)")
+    if r is None:
         return 0
-    r = sitl.compare(sc, af, sensors="model", seed=args.seed, mavlink_udp=udp)
-    print("\nfirmware on its own estimate (float32, whole-µs pulses):")
-    print(metrics_table(r["m_firmware"]))
-    print("\nquadlab simulate, estimator in the loop (Python Madgwick, same sensors and noise):")
-    print(metrics_table(r["m_simulate"]))
-    d = np.degrees(r["max_angle_diff"])
     ef, ep = np.degrees(r["est_rms_firmware"]), np.degrees(r["est_rms_simulate"])
-    print(f"\nmax |firmware − Python| attitude: roll {d[0]:.3f}°, pitch {d[1]:.3f}°, yaw {d[2]:.3f}°")
     print(f"RMS estimation error firmware / Python: roll {ef[0]:.2f}° / {ep[0]:.2f}°, "
           f"pitch {ef[1]:.2f}° / {ep[1]:.2f}°, yaw {ef[2]:.2f}° / {ep[2]:.2f}°")
     return 0
