@@ -61,7 +61,7 @@ ACC_NAMES = (
     "maxerr_yaw", "charge_C", "max_motor_current", "nonfinite",
 )
 NACC = len(ACC_NAMES)
-NSCRATCH = 160
+NSCRATCH = 34  # run_vehicle's scratch: pulses 0:4, controller outputs 4:24, disturbance 24:30, setpoint 30:34
 _NO_MEAS = np.zeros((1, 7))
 NAUX = 8  # v_batt, i_batt, i_motor(4), spare(2)
 
@@ -223,8 +223,8 @@ def control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, au
 
     Arguments as in :func:`run_vehicle`; ``s`` is this vehicle's scratch (NSCRATCH,).
     """
-    cmd = s[104:124]  # the controller's outputs; 11..13 the Euler angles it measured
-    spk = s[154:158]  # the attitude/thrust setpoint the controller gets this tick
+    cmd = s[4:24]  # the controller's outputs; 11..13 the Euler angles it measured
+    spk = s[30:34]  # the attitude/thrust setpoint the controller gets this tick
     # The attitude and body rates the loops see: the estimate and the gyro (sensors -> filter)
     # or the truth.  (One call of each below: every call site is a copy of the compiled code.)
     q = meas[k, 0:4] if use_meas else x[6:10]
@@ -300,8 +300,8 @@ def run_vehicle(x, c, cc, cn, cs, sp, dist, k_start, k_stop, substeps, dt_ctrl,
         The scenario commands position/altitude: run the outer loops before the
         attitude controller.  ``sp`` then has 7 columns.
     """
-    pwm = s[100:104]
-    u_ext = s[124:130]
+    pwm = s[0:4]
+    u_ext = s[24:30]
     for k in range(k_start, k_stop):
         control_tick(x, c, cc, cn, cs, sp, dist, k, dt_ctrl, log, log_every, acc, aux, s, pwm, u_ext,
                      meas, use_meas, onoise, outer)
