@@ -31,7 +31,7 @@ import numpy as np
 from quadlab._jit import asin, atan2, kernel, sqrt
 from quadlab.constants import G0
 from quadlab.control.mixer import allocation_matrix, mix_values
-from quadlab.control.outer import CC_OUT, CS_OUT, N_OUT_CC, outer_coefficients
+from quadlab.control.outer import CC_OUT, CS_OUT, N_OUT_CC, N_OUT_CS, outer_coefficients
 from quadlab.control.pid import DERIV_ERROR, DERIV_MEASUREMENT, DERIV_RATE, pid_update, wrap_pi
 from quadlab.dynamics import layout as L
 from quadlab.dynamics.motor import steady_speed, voltage_for_speed
@@ -76,7 +76,7 @@ NCC = 78            # 56:68 the outer loops (quadlab.control.outer), 68:78 the t
 CS_PID = 0          # 12: the three torque PIDs' states (angle PIDs, or the cascade's rate PIDs)
 CS_FIRST = 12
 CS_SAT = 13
-NCS = 42            # 16:28 spare; 28:42 the outer loops
+NCS = CS_OUT + N_OUT_CS  # 16:30 the outer loops
 
 
 def controller_coefficients(af: Airframe) -> np.ndarray:

@@ -31,7 +31,7 @@ __all__ = ["CC_OUT", "CS_OUT", "N_OUT_CC", "N_OUT_CS", "NOISE_COLS", "outer_coef
 
 CC_OUT = 56
 N_OUT_CC = 12   # alt kp ki kd, pos kp kd, tilt max, sonar max, sonar div, gps div, gps lat, mass, g
-CS_OUT = 28
+CS_OUT = 16
 N_OUT_CS = 14   # alt integral, h, sonar valid, gps n e vn ve, pending n e vn ve, release, valid, -
 NOISE_COLS = 8  # sonar, gps n, gps e, gps vn, gps ve, vz, [measured mode:] sonar new, gps new
 
