@@ -28,6 +28,17 @@ def test_quat_mul_matches_scipy_composition(a, b):
     np.testing.assert_allclose(ours, ref, atol=1e-12)
 
 
+def test_canonical_half_turns_pick_the_first_nonzero_component_positive():
+    # w = 0 (a half-turn): q and -q both have w >= 0; SciPy's canonical form (the reference)
+    # takes the first non-zero of x, y, z positive.  k ⊗ j = -i is the case hypothesis found.
+    np.testing.assert_array_equal(R.quat_canonical(R.quat_mul([0, 0, 0, 1.0], [0, 0, 1.0, 0])), [0, 1, 0, 0])
+    for q in ([0.0, 0.0, -0.6, 0.8], [-0.0, -1.0, 0.0, 0.0], [-0.5, 0.5, 0.5, 0.5]):
+        ref = Rotation.from_quat(q, scalar_first=True).as_quat(scalar_first=True, canonical=True)
+        np.testing.assert_allclose(R.quat_canonical(q), ref, atol=0)
+    np.testing.assert_array_equal(R.quat_canonical([[0.0, 0, -1, 0], [0.5, -0.5, 0.5, 0.5]]),
+                                  [[0, 0, 1, 0], [0.5, -0.5, 0.5, 0.5]])
+
+
 @given(unit)
 @settings(max_examples=60, deadline=None)
 def test_dcm_and_euler_match_scipy(q):

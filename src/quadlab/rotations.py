@@ -250,14 +250,17 @@ def quat_to_euler(q):
 
 
 def quat_canonical(q):
-    """The representative of ``±q`` with ``w ≥ 0`` (q and −q are one attitude).
+    """The one representative of ``±q`` (q and −q are one attitude) whose first non-zero
+    component is positive: ``w > 0``, or for a half-turn (``w = 0``) the first non-zero of
+    ``x, y, z`` — SciPy's ``as_quat(canonical=True)`` rule.
 
     Parameters
     ----------
     q : array_like, shape (..., 4)
     """
     q = np.asarray(q, dtype=float)
-    return np.where(q[..., :1] < 0.0, -q, q)
+    first = np.argmax(q != 0.0, axis=-1)[..., None]  # index of the first non-zero component
+    return np.where(np.take_along_axis(q, first, axis=-1) < 0.0, -q, q)
 
 
 def quat_angle_between(a, b):
